@@ -1,0 +1,8 @@
+find_package(CLI11 REQUIRED)
+find_package(fmt REQUIRED)
+find_package(yaml-cpp REQUIRED)
+file(GLOB FORM_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+add_executable(form_cli ${FORM_APP_SOURCES})
+set_target_properties(form_cli PROPERTIES OUTPUT_NAME form RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+target_compile_definitions(form_cli PRIVATE FORM_VERSION="${PROJECT_VERSION}")
+target_link_libraries(form_cli PRIVATE form_core form_io form_eval form_sim CLI11::CLI11 fmt::fmt yaml-cpp form_warnings)

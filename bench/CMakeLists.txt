@@ -1,0 +1,6 @@
+find_package(benchmark QUIET)
+file(GLOB FORM_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+if(benchmark_FOUND AND FORM_BENCH_SOURCES)
+  add_executable(form_bench ${FORM_BENCH_SOURCES})
+  target_link_libraries(form_bench PRIVATE form_core benchmark::benchmark form_warnings)
+endif()

@@ -1,0 +1,39 @@
+#include "form/config.hpp"
+
+#include <cmath>
+#include <string>
+
+#include "form/error.hpp"
+
+namespace form {
+namespace {
+void require(bool ok, const char* name, const std::string& why) {
+  if (!ok) throw Error(std::string("invalid config: ") + name + " " + why);
+}
+}  // namespace
+
+void validate(const Config& c) {
+  require(c.neighbor_points >= 1, "neighbor_points", "must be >= 1");
+  require(c.num_sectors >= 1, "num_sectors", "must be >= 1");
+  require(std::isfinite(c.planar_threshold) && c.planar_threshold >= 0, "planar_threshold", "must be >= 0");
+  require(c.planar_feats_per_sector >= 0, "planar_feats_per_sector", "must be >= 0");
+  require(c.point_feats_per_sector >= 0, "point_feats_per_sector", "must be >= 0");
+  require(std::isfinite(c.radius) && c.radius > 0, "radius", "must be > 0");
+  require(c.min_points >= 3, "min_points", "must be >= 3");
+  require(std::isfinite(c.min_range) && c.min_range >= 0, "min_range", "must be >= 0");
+  require(std::isfinite(c.max_range) && c.max_range > c.min_range, "max_range", "must be > min_range");
+  require(std::isfinite(c.max_dist_matching) && c.max_dist_matching > 0, "max_dist_matching", "must be > 0");
+  require(std::isfinite(c.new_pose_threshold) && c.new_pose_threshold >= 0, "new_pose_threshold", "must be >= 0");
+  require(c.max_num_rematches >= 1, "max_num_rematches", "must be >= 1");
+  require(std::isfinite(c.feature_sigma) && c.feature_sigma > 0, "feature_sigma", "must be > 0");
+  require(std::isfinite(c.first_pose_sigma) && c.first_pose_sigma > 0, "first_pose_sigma", "must be > 0");
+  require(c.max_lm_iterations >= 1, "max_lm_iterations", "must be >= 1");
+  require(c.max_num_keyscans >= 1, "max_num_keyscans", "must be >= 1");
+  require(c.max_num_recent_scans >= 1, "max_num_recent_scans", "must be >= 1");
+  require(c.max_steps_unused_keyscan >= 0, "max_steps_unused_keyscan", "must be >= 0");
+  require(std::isfinite(c.keyscan_match_ratio) && c.keyscan_match_ratio >= 0, "keyscan_match_ratio", "must be >= 0");
+  require(std::isfinite(c.min_dist_map) && c.min_dist_map >= 0, "min_dist_map", "must be >= 0");
+  require(c.num_threads >= 0, "num_threads", "must be >= 0 (0 = all cores)");
+}
+
+}  // namespace form

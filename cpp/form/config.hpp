@@ -1,0 +1,52 @@
+#pragma once
+// One flat configuration struct. Defaults are the paper's (Table "FORM System
+// Parameters"); names follow the evalio FORM parameters so configs carry over.
+
+namespace form {
+
+struct Config {
+  // --- Feature extraction (Sec. III-A) ---
+  int neighbor_points = 5;           // N_neighbor: curvature half-window and feature spacing
+  int num_sectors = 6;               // N_sectors per scanline
+  double planar_threshold = 1.0;     // delta_planar, on (N_neighbor * kappa)^2, in m^2 (upstream units)
+  int planar_feats_per_sector = 50;  // N_planar
+  int point_feats_per_sector = 3;    // N_point (0 = planar-only ablation)
+  double radius = 1.0;               // delta_radius for the normal neighbourhood [m]
+  int min_points = 5;                // minimum neighbourhood size for a normal
+  // Take point features the way the authors' code does (several passes per sector,
+  // so more than N_point are taken; upstream notes 2.13.1).
+  bool upstream_point_selection = true;
+  // Half-width, in columns, of the window searched on the adjacent scanlines for a
+  // normal's nearest point; <= 0 searches the whole scanline (the authors' choice).
+  int normal_search_columns = 32;
+
+  // --- Sensor ---
+  double min_range = 1.0;    // [m], returns closer than this are invalid
+  double max_range = 100.0;  // [m]
+
+  // --- Matching and ICP (Sec. III-B) ---
+  double max_dist_matching = 0.8;    // delta_match [m], also the voxel size of the map
+  double new_pose_threshold = 1e-4;  // delta_icp on the current pose change
+  int max_num_rematches = 30;        // N_icp
+
+  // --- Smoothing ---
+  bool disable_smoothing = false;  // ablation: filter, only the current pose is estimated
+  double feature_sigma = 0.1;      // residual standard deviation [m], both residual types
+  double first_pose_sigma = 1e-3;  // prior on the first pose
+  int max_lm_iterations = 20;      // Levenberg-Marquardt iterations per solve
+
+  // --- Keyscans and map (Sec. III-C) ---
+  int max_num_keyscans = 50;         // N_key
+  int max_num_recent_scans = 10;     // N_recent
+  int max_steps_unused_keyscan = 10; // N_marg
+  double keyscan_match_ratio = 0.1;  // delta_key
+  double min_dist_map = 0.1;         // delta_map [m]
+
+  // --- Execution ---
+  int num_threads = 0;  // 0 = all cores
+};
+
+// Throws form::Error naming the first invalid parameter.
+void validate(const Config& config);
+
+}  // namespace form
