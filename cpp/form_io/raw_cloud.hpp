@@ -1,0 +1,22 @@
+#pragma once
+// A sweep as a reader decodes it, before it is organized into a form::Scan grid.
+// Readers fill what their format knows; organize() (organize.hpp) fills the rest.
+#include <Eigen/Core>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace form::io {
+
+struct RawCloud {
+  std::vector<Eigen::Vector3f> xyz;  // sensor frame [m], in storage order
+  std::vector<int> ring;             // scanline per point (0 = first row); empty if unknown
+  std::vector<int> column;           // column per point when the source knows it; else empty
+  std::vector<double> time;          // per-point time offset from the sweep start [s]; empty if unknown
+  int rows = 0;                      // grid height when the source knows it (0 = infer)
+  int cols = 0;                      // grid width when the source knows it (0 = infer)
+  double stamp = 0.0;                // sweep start [s]
+  std::string origin;                // file (and message/packet) this came from, for error messages
+};
+
+}  // namespace form::io
