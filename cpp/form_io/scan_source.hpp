@@ -1,0 +1,63 @@
+#pragma once
+// A stream of organized scans read from a file or folder, whatever its format. `form run` uses it.
+#include <cstddef>
+#include <memory>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "form/lie.hpp"
+#include "form/scan.hpp"
+#include "form_io/organize.hpp"
+#include "form_io/raw_cloud.hpp"
+
+namespace form::io {
+
+struct Frame {
+  form::Scan scan;
+  double stamp = 0.0;  // sweep start [s]
+  int index = 0;       // 0-based scan number in the source
+  std::string origin;  // file (and packet/message) it came from
+};
+
+struct SourceOptions {
+  std::string format = "auto";  // auto, kitti, pcd, ply, velodyne, ouster, rosbag, ros2, mcap
+  std::string topic;            // bag topic (empty = the only / first PointCloud2 topic)
+  std::string metadata;         // Ouster sensor JSON (empty = beside the pcap)
+  int rows = 0;                 // 0 = infer
+  int cols = 0;                 // 0 = infer
+  double rate_hz = 0.0;         // 0 = infer, else 10 Hz
+  bool last_return = false;     // dual-return sensors: last instead of strongest
+  double min_range = 0.0;       // [m], 0 = no limit
+  double max_range = 0.0;       // [m], 0 = no limit
+};
+
+class ScanSource {
+ public:
+  virtual ~ScanSource() = default;
+  // The next scan; nullopt at the end. Throws form::Error on corrupt data.
+  virtual std::optional<Frame> next() = 0;
+  // e.g. "KITTI folder /x (154 scans, 64 x 2048)"
+  virtual std::string description() const = 0;
+  // Number of scans, when known up front.
+  virtual std::optional<size_t> size_hint() const { return std::nullopt; }
+  // Reference poses (stamp [s], pose) shipped with the data, if any.
+  virtual std::optional<std::vector<std::pair<double, form::Pose>>> ground_truth() const { return std::nullopt; }
+};
+
+// Opens `path` as `options.format` ("auto" = detect_format). Throws form::Error.
+std::unique_ptr<ScanSource> open_source(const std::string& path, const SourceOptions& options);
+
+// Format name of a file or folder from its extension / content. Throws form::Error listing the
+// supported formats when nothing matches.
+std::string detect_format(const std::string& path);
+
+// Organize options from source options (rate 0 -> `default_rate`).
+OrganizeOptions organize_options(const SourceOptions& options, double default_rate = 10.0);
+
+// normalize_times + organize, as a Frame stamped at the sweep start. Readers (including the bag
+// readers) use it to turn each decoded sweep into a Frame.
+Frame make_frame(RawCloud cloud, const OrganizeOptions& options, int index);
+
+}  // namespace form::io
