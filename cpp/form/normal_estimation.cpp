@@ -1,0 +1,97 @@
+#include "form/normal_estimation.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+
+namespace form {
+
+std::optional<Eigen::Vector3d> normal_from_scatter(const Eigen::Matrix3d& sigma, int count, int min_points,
+                                                   const Eigen::Vector3d& f) {
+  if (count < min_points || !sigma.allFinite()) return std::nullopt;
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(sigma);
+  if (solver.info() != Eigen::Success) return std::nullopt;
+  const Eigen::Vector3d& l = solver.eigenvalues();  // ascending
+  if (!(l(1) > 4.0 * l(0)) || !(l(1) > 1e-4 * l(2))) return std::nullopt;
+  Eigen::Vector3d normal = solver.eigenvectors().col(0).normalized();
+  if (normal.dot(f) > 0.0) normal = -normal;
+  return normal;
+}
+
+namespace {
+
+struct Neighbourhood {
+  Eigen::Vector3d f;
+  Eigen::Matrix3d sigma = Eigen::Matrix3d::Zero();
+  int count = 0;
+
+  void add(const Eigen::Vector3d& p) {
+    const Eigen::Vector3d d = p - f;
+    sigma.noalias() += d * d.transpose();
+    ++count;
+  }
+};
+
+// Adds the row neighbours of `col`, walking outwards in both directions while the
+// points are usable and closer than `radius` to `centre`.
+void add_row_neighbours(const Scan& scan, std::span<const std::uint8_t> usable, int row, int col,
+                        const Eigen::Vector3d& centre, const Config& config, Neighbourhood& hood) {
+  const double r2 = config.radius * config.radius;
+  for (const int dir : {1, -1}) {
+    for (int j = 1; j <= config.neighbor_points; ++j) {
+      const int c = col + dir * j;
+      if (c < 0 || c >= scan.cols) break;
+      const int idx = scan.index(row, c);
+      if (!usable[static_cast<size_t>(idx)]) break;
+      const Eigen::Vector3d p = scan.points[static_cast<size_t>(idx)].cast<double>();
+      if ((p - centre).squaredNorm() >= r2) break;
+      hood.add(p);
+    }
+  }
+}
+
+// Column of the nearest usable point to f on `row` within the search window and
+// closer than `radius`, or -1.
+int nearest_on_row(const Scan& scan, std::span<const std::uint8_t> usable, int row, int col,
+                   const Eigen::Vector3d& f, const Config& config) {
+  int lo = 0;
+  int hi = scan.cols - 1;
+  if (config.normal_search_columns > 0) {
+    lo = std::max(lo, col - config.normal_search_columns);
+    hi = std::min(hi, col + config.normal_search_columns);
+  }
+  double best = config.radius * config.radius;
+  int best_col = -1;
+  for (int c = lo; c <= hi; ++c) {
+    const int idx = scan.index(row, c);
+    if (!usable[static_cast<size_t>(idx)]) continue;
+    const double d2 = (scan.points[static_cast<size_t>(idx)].cast<double>() - f).squaredNorm();
+    if (d2 < best) {
+      best = d2;
+      best_col = c;
+    }
+  }
+  return best_col;
+}
+
+}  // namespace
+
+std::optional<Eigen::Vector3d> estimate_normal(const Scan& scan, std::span<const std::uint8_t> usable, int row,
+                                               int col, const Config& config) {
+  Neighbourhood hood;
+  hood.f = scan.at(row, col).cast<double>();
+  add_row_neighbours(scan, usable, row, col, hood.f, config, hood);
+  bool adjacent = false;
+  for (const int r : {row - 1, row + 1}) {
+    if (r < 0 || r >= scan.rows) continue;
+    const int qc = nearest_on_row(scan, usable, r, col, hood.f, config);
+    if (qc < 0) continue;
+    adjacent = true;
+    const Eigen::Vector3d q = scan.at(r, qc).cast<double>();
+    hood.add(q);
+    add_row_neighbours(scan, usable, r, qc, q, config, hood);
+  }
+  if (!adjacent) return std::nullopt;
+  return normal_from_scatter(hood.sigma, hood.count, config.min_points, hood.f);
+}
+
+}  // namespace form

@@ -1,0 +1,471 @@
+// Feature extraction (Sec. III-A) on hand-built rows and on analytically ray-cast
+// organized scans (ground, walls, a vertical cylinder).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <vector>
+
+#include "form/curvature.hpp"
+#include "form/error.hpp"
+#include "form/feature_selection.hpp"
+#include "form/features.hpp"
+#include "form/normal_estimation.hpp"
+
+namespace {
+
+using form::Config;
+using form::Scan;
+using Eigen::Vector3d;
+using Eigen::Vector3f;
+
+Scan grid(int rows, int cols, const std::vector<Vector3f>& points) {
+  Scan s;
+  s.rows = rows;
+  s.cols = cols;
+  s.points = points;
+  s.valid.assign(points.size(), 1);
+  return s;
+}
+
+// --- Analytic scene: sensor 2 m above the ground (z = -2), walls x = +-20 and
+// y = +-15, a vertical cylinder of radius 1.5 m at (8, 3). ---
+enum Surface { kGround = 0, kWall = 1, kCylinder = 2 };
+struct Hit {
+  Vector3d p;
+  Vector3d n;  // towards the sensor
+  int surface;
+  int id;  // distinguishes walls
+};
+const Eigen::Vector2d kCylCentre(8.0, 3.0);
+constexpr double kCylRadius = 1.5;
+
+Hit cast(const Vector3d& d) {
+  Hit best{Vector3d::Zero(), Vector3d::Zero(), -1, -1};
+  double t_best = std::numeric_limits<double>::infinity();
+  auto consider = [&](double t, const Vector3d& n, int surface, int id) {
+    if (t > 0 && t < t_best) {
+      t_best = t;
+      best = {t * d, n, surface, id};
+    }
+  };
+  if (d.z() < 0) consider(-2.0 / d.z(), Vector3d::UnitZ(), kGround, 0);
+  if (d.x() > 0) consider(20.0 / d.x(), -Vector3d::UnitX(), kWall, 1);
+  if (d.x() < 0) consider(-20.0 / d.x(), Vector3d::UnitX(), kWall, 2);
+  if (d.y() > 0) consider(15.0 / d.y(), -Vector3d::UnitY(), kWall, 3);
+  if (d.y() < 0) consider(-15.0 / d.y(), Vector3d::UnitY(), kWall, 4);
+  // Cylinder: |o + t d_xy - c|^2 = R^2 with o = 0.
+  const Eigen::Vector2d dxy = d.head<2>();
+  const double a = dxy.squaredNorm();
+  const double b = -2.0 * dxy.dot(kCylCentre);
+  const double c = kCylCentre.squaredNorm() - kCylRadius * kCylRadius;
+  const double disc = b * b - 4 * a * c;
+  if (a > 0 && disc >= 0) {
+    const double t = (-b - std::sqrt(disc)) / (2 * a);
+    const Eigen::Vector2d radial = (t * dxy - kCylCentre).normalized();
+    consider(t, Vector3d(radial.x(), radial.y(), 0.0), kCylinder, 5);
+  }
+  return best;
+}
+
+struct Scene {
+  Scan scan;
+  std::vector<Hit> hits;
+};
+
+Scene make_scene(int rows, int cols) {
+  Scene scene;
+  std::vector<Vector3f> pts;
+  pts.reserve(static_cast<size_t>(rows) * cols);
+  for (int r = 0; r < rows; ++r) {
+    const double elev = (-22.5 + 45.0 * r / (rows - 1)) * std::numbers::pi / 180.0;
+    for (int c = 0; c < cols; ++c) {
+      const double az = -std::numbers::pi + 2.0 * std::numbers::pi * (c + 0.5) / cols;
+      const Vector3d d(std::cos(elev) * std::cos(az), std::cos(elev) * std::sin(az), std::sin(elev));
+      const Hit h = cast(d);
+      scene.hits.push_back(h);
+      pts.push_back(h.p.cast<float>());
+    }
+  }
+  scene.scan = grid(rows, cols, pts);
+  return scene;
+}
+
+double angle_deg(const Vector3d& a, const Vector3d& b) {
+  return std::acos(std::clamp(a.normalized().dot(b.normalized()), -1.0, 1.0)) * 180.0 / std::numbers::pi;
+}
+
+// True when the cells a normal can draw on (own row +-N, adjacent rows within
+// +-(search window + N)) all lie on the same surface as (r, c), and both adjacent rows exist. On the
+// first and last rows the f-centred scatter of Eq. (2) is one-sided, which tilts
+// cylinder normals by a few degrees (a property of the method, not tested here).
+bool interior(const Scene& s, int r, int c, int n) {
+  if (r == 0 || r == s.scan.rows - 1) return false;
+  const int id = s.hits[static_cast<size_t>(s.scan.index(r, c))].id;
+  for (int dr = -1; dr <= 1; ++dr) {
+    const int rr = r + dr;
+    if (rr < 0 || rr >= s.scan.rows) continue;
+    const int w = dr == 0 ? n : Config{}.normal_search_columns + n;
+    for (int cc = std::max(0, c - w); cc <= std::min(s.scan.cols - 1, c + w); ++cc) {
+      if (s.hits[static_cast<size_t>(s.scan.index(rr, cc))].id != id) return false;
+    }
+  }
+  return true;
+}
+
+}  // namespace
+
+TEST(Features, CurvatureMatchesEq1) {
+  // p_c = (c, c^2, 0): p_{i+j} - 2 p_i + p_{i-j} = (0, 2 j^2, 0). With N = 2 the sum is
+  // (0, 10, 0), so kappa = 10 / 2 = 5 and the planar score (N kappa)^2 = 100.
+  std::vector<Vector3f> pts;
+  for (int c = 0; c < 7; ++c) pts.emplace_back(float(c), float(c * c), 0.0f);
+  const Scan s = grid(1, 7, pts);
+  EXPECT_DOUBLE_EQ(form::curvature(s, 0, 3, 2), 5.0);
+  EXPECT_DOUBLE_EQ(form::planar_score(s, 0, 3, 2), 100.0);
+  // Straight line: zero.
+  std::vector<Vector3f> line;
+  for (int c = 0; c < 7; ++c) line.emplace_back(float(c), 2.0f, 1.0f);
+  EXPECT_DOUBLE_EQ(form::curvature(grid(1, 7, line), 0, 3, 2), 0.0);
+}
+
+TEST(Features, ValidityMasks) {
+  Config cfg;
+  cfg.neighbor_points = 2;
+  cfg.min_range = 1.0;
+  cfg.max_range = 50.0;
+  std::vector<Vector3f> pts;
+  for (int c = 0; c < 20; ++c) pts.emplace_back(10.0f, float(c) * 0.1f, 0.0f);
+  pts[3] = Vector3f(std::nanf(""), 0.0f, 0.0f);  // NaN but flagged valid
+  pts[15] = Vector3f(0.5f, 0.0f, 0.0f);           // too close
+  pts[17] = Vector3f(60.0f, 0.0f, 0.0f);          // too far
+  Scan s = grid(1, 20, pts);
+  s.valid[10] = 0;
+  std::vector<std::uint8_t> usable(20), planar(20), point(20);
+  form::compute_row_validity(s, 0, cfg, usable, planar, point);
+  const std::vector<std::uint8_t> want_usable{1, 1, 1, 0, 1, 1, 1, 1, 1, 1, 0, 1, 1, 1, 1, 0, 1, 0, 1, 1};
+  // Planar: columns 2..17 only, and nothing within +-2 of columns 3, 10, 15, 17.
+  const std::vector<std::uint8_t> want_planar{0, 0, 0, 0, 0, 0, 1, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0};
+  const std::vector<std::uint8_t> want_point{0, 0, 1, 0, 1, 1, 1, 1, 1, 1, 0, 1, 1, 1, 1, 0, 1, 0, 0, 0};
+  EXPECT_EQ(usable, want_usable);
+  EXPECT_EQ(planar, want_planar);
+  EXPECT_EQ(point, want_point);
+}
+
+TEST(Features, SectorColumns) {
+  EXPECT_EQ(form::sector_columns(1024, 6, 0).begin, 0);
+  EXPECT_EQ(form::sector_columns(1024, 6, 0).end, 170);
+  EXPECT_EQ(form::sector_columns(1024, 6, 4).begin, 680);
+  EXPECT_EQ(form::sector_columns(1024, 6, 5).begin, 850);
+  EXPECT_EQ(form::sector_columns(1024, 6, 5).end, 1024);  // remainder goes to the last
+}
+
+TEST(Features, PlanarSelectionSortsCapsAndSpaces) {
+  // N = 3 blocks +-2. Scores: col 10 best, then 11 (blocked by 10), 13, 20, 30 (too high).
+  std::vector<form::PlanarCandidate> cand{{0.5, 20}, {0.1, 11}, {0.0, 10}, {0.3, 13}, {2.0, 30}};
+  std::vector<std::uint8_t> blocked(40, 0);
+  std::vector<int> out(5, -1);
+  int n = form::select_planar_in_sector(cand, 1.0, 10, 3, blocked, out);
+  ASSERT_EQ(n, 3);
+  EXPECT_EQ(out[0], 10);
+  EXPECT_EQ(out[1], 13);
+  EXPECT_EQ(out[2], 20);
+  EXPECT_EQ(blocked[8], 1);
+  EXPECT_EQ(blocked[12], 1);
+  EXPECT_EQ(blocked[7], 0);
+  EXPECT_EQ(blocked[22], 1);
+  EXPECT_EQ(blocked[23], 0);
+  // Cap of 2.
+  std::vector<form::PlanarCandidate> cand2{{0.5, 20}, {0.1, 11}, {0.0, 10}, {0.3, 13}};
+  std::fill(blocked.begin(), blocked.end(), 0);
+  n = form::select_planar_in_sector(cand2, 1.0, 2, 3, blocked, out);
+  ASSERT_EQ(n, 2);
+  EXPECT_EQ(out[0], 10);
+  EXPECT_EQ(out[1], 13);
+}
+
+TEST(Features, UpstreamPointCountsMatchNotesTable) {
+  // Upstream notes 2.13.1: N = 5, N_point = 3, 170-column sector.
+  auto run = [](const std::vector<int>& eligible) {
+    std::vector<std::uint8_t> blocked(200, 0);
+    std::vector<int> out(eligible.size());
+    const int n = form::select_points_upstream(eligible, 3, 5, blocked, out);
+    out.resize(static_cast<size_t>(n));
+    return out;
+  };
+  auto contiguous = [](int k) {
+    std::vector<int> v(static_cast<size_t>(k));
+    for (int i = 0; i < k; ++i) v[static_cast<size_t>(i)] = i;
+    return v;
+  };
+  // 170 eligible: factor 57, pass 0 takes 0, 57, 114; then every pass whose first
+  // column is unblocked adds it: 5, 10, ..., 50 (55 is blocked by 57).
+  EXPECT_EQ(run(contiguous(170)), (std::vector<int>{0, 57, 114, 5, 10, 15, 20, 25, 30, 35, 40, 45, 50}));
+  EXPECT_EQ(run(contiguous(60)).size(), 6u);  // 0, 21, 42, 5, 10, 15
+  EXPECT_EQ(run(contiguous(60)), (std::vector<int>{0, 21, 42, 5, 10, 15}));
+  EXPECT_EQ(run(contiguous(30)), (std::vector<int>{0, 11, 22, 5}));
+  EXPECT_EQ(run(contiguous(10)), (std::vector<int>{0, 8}));
+  // 40 scattered columns 5 apart never block each other: factor 14, pass 0 takes 3,
+  // passes 1..13 one each = 16 (the notes' "40 scattered" layout is unspecified).
+  std::vector<int> spaced;
+  for (int i = 0; i < 40; ++i) spaced.push_back(5 * i);
+  std::vector<std::uint8_t> blocked(200, 0);
+  std::vector<int> out(40);
+  EXPECT_EQ(form::select_points_upstream(spaced, 3, 5, blocked, out), 16);
+}
+
+TEST(Features, EvenPointSelectionAtMostNPoint) {
+  std::vector<int> eligible;
+  for (int i = 0; i < 170; ++i) eligible.push_back(i);
+  std::vector<std::uint8_t> blocked(170, 0);
+  std::vector<int> out(3);
+  ASSERT_EQ(form::select_points_even(eligible, 3, 5, blocked, out), 3);
+  EXPECT_EQ(out, (std::vector<int>{0, 56, 113}));
+  // Chunks whose columns are all blocked give nothing; spacing is respected.
+  std::vector<int> tight{0, 1, 2, 3, 4, 5};
+  std::fill(blocked.begin(), blocked.end(), 0);
+  std::vector<int> out2(3);
+  ASSERT_EQ(form::select_points_even(tight, 3, 5, blocked, out2), 2);  // 0, then 5
+  EXPECT_EQ(out2[0], 0);
+  EXPECT_EQ(out2[1], 5);
+}
+
+TEST(Features, NormalFromScatterPlaneAndLine) {
+  const Vector3d f(0, 0, -2);
+  Eigen::Matrix3d sigma = Eigen::Matrix3d::Zero();
+  int count = 0;
+  for (int i = -2; i <= 2; ++i) {
+    for (int j = -1; j <= 1; ++j) {
+      if (i == 0 && j == 0) continue;
+      const Vector3d d(0.1 * i, 0.2 * j, 0.0);
+      sigma += d * d.transpose();
+      ++count;
+    }
+  }
+  const auto n = form::normal_from_scatter(sigma, count, 5, f);
+  ASSERT_TRUE(n.has_value());
+  EXPECT_NEAR((*n - Vector3d::UnitZ()).norm(), 0.0, 1e-12);  // faces the sensor above
+  EXPECT_FALSE(form::normal_from_scatter(sigma, 4, 5, f).has_value());  // too few
+  // Collinear neighbourhood (with 1 mm wobble): no normal.
+  Eigen::Matrix3d line = Eigen::Matrix3d::Zero();
+  for (int i = 1; i <= 10; ++i) {
+    const Vector3d d(0.1 * i, 1e-3 * ((i % 2) ? 1 : -1), 0.0);
+    line += d * d.transpose();
+  }
+  EXPECT_FALSE(form::normal_from_scatter(line, 10, 5, f).has_value());
+}
+
+TEST(Features, LineLikeScanNeighbourhoodRejected) {
+  // Three identical rows along a straight line: curvature 0 everywhere, but every
+  // neighbourhood is collinear, so no planar feature survives. The blocked
+  // candidates leave room only for point features between them.
+  std::vector<Vector3f> pts;
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 60; ++c) pts.emplace_back(5.0f, -1.5f + 0.05f * c, 0.0f);
+  }
+  const Scan s = grid(3, 60, pts);
+  Config cfg;
+  cfg.num_sectors = 1;
+  const form::Features f = form::extract_features(s, cfg);
+  EXPECT_TRUE(f.planar_points.empty());
+  cfg.point_feats_per_sector = 0;
+  EXPECT_EQ(form::extract_features(s, cfg).size(), 0u);
+}
+
+TEST(Features, AdjacentRowBeyondRadiusGivesNoNormal) {
+  // Row 1 is the same plane patch 5 m further away: no adjacent point within radius.
+  std::vector<Vector3f> pts;
+  for (int r = 0; r < 2; ++r) {
+    for (int c = 0; c < 40; ++c) pts.emplace_back(5.0f + 5.0f * r, -1.0f + 0.05f * c, 0.0f);
+  }
+  Config cfg;
+  cfg.num_sectors = 1;
+  EXPECT_TRUE(form::extract_features(grid(2, 40, pts), cfg).planar_points.empty());
+  // Same geometry with rows 0.1 m apart in z: normals exist and point along -x.
+  pts.clear();
+  for (int r = 0; r < 2; ++r) {
+    for (int c = 0; c < 40; ++c) pts.emplace_back(5.0f, -1.0f + 0.05f * c, 0.1f * r);
+  }
+  const form::Features f = form::extract_features(grid(2, 40, pts), cfg);
+  ASSERT_FALSE(f.planar_points.empty());
+  for (const auto& n : f.planar_normals) EXPECT_LT(angle_deg(n, -Vector3d::UnitX()), 1e-3);
+}
+
+TEST(Features, NormalsOnPlanesAndCylinder) {
+  const Scene scene = make_scene(64, 2048);
+  const Config cfg;
+  const form::Features f = form::extract_features(scene.scan, cfg);
+  ASSERT_GT(f.planar_points.size(), 1000u);
+  ASSERT_EQ(f.planar_normals.size(), f.planar_points.size());
+  int checked[3] = {0, 0, 0};
+  int num_interior = 0;
+  for (size_t i = 0; i < f.planar_points.size(); ++i) {
+    const int idx = f.planar_index[i];
+    EXPECT_NEAR(f.planar_normals[i].norm(), 1.0, 1e-9);
+    EXPECT_LT(f.planar_normals[i].dot(f.planar_points[i]), 0.0);  // faces the sensor
+    if (!interior(scene, idx / 2048, idx % 2048, cfg.neighbor_points)) continue;
+    ++num_interior;
+    const Hit& h = scene.hits[static_cast<size_t>(idx)];
+    EXPECT_LT(angle_deg(f.planar_normals[i], h.n), 2.0) << "surface " << h.surface << " index " << idx;
+    ++checked[h.surface];
+  }
+  EXPECT_GT(num_interior, static_cast<int>(0.8 * static_cast<double>(f.planar_points.size())));
+  EXPECT_GT(checked[kGround], 100);
+  EXPECT_GT(checked[kWall], 1000);
+  EXPECT_GT(checked[kCylinder], 20);
+}
+
+TEST(Features, NothingOnOrNearInvalidPoints) {
+  Scene scene = make_scene(32, 1024);
+  Scan& s = scene.scan;
+  // Every 37th cell: cycle through flagged-invalid, NaN, too close, too far.
+  for (int i = 0; i < s.size(); i += 37) {
+    switch ((i / 37) % 4) {
+      case 0: s.valid[static_cast<size_t>(i)] = 0; break;
+      case 1: s.points[static_cast<size_t>(i)] = Vector3f::Constant(std::nanf("")); break;
+      case 2: s.points[static_cast<size_t>(i)] = Vector3f(0.3f, 0.0f, 0.0f); break;
+      default: s.points[static_cast<size_t>(i)] = Vector3f(200.0f, 0.0f, 0.0f); break;
+    }
+  }
+  // Two fully invalid rows must not crash anything.
+  for (int c = 0; c < s.cols; ++c) {
+    s.valid[static_cast<size_t>(s.index(5, c))] = 0;
+    s.points[static_cast<size_t>(s.index(6, c))] = Vector3f::Constant(std::nanf(""));
+  }
+  const Config cfg;
+  const int n = cfg.neighbor_points;
+  auto bad = [&](int idx) { return idx % 37 == 0 || idx / s.cols == 5 || idx / s.cols == 6; };
+  const form::Features f = form::extract_features(s, cfg);
+  ASSERT_GT(f.planar_points.size(), 100u);
+  ASSERT_GT(f.point_points.size(), 100u);
+  for (const int idx : f.planar_index) {
+    const int c = idx % s.cols;
+    ASSERT_GE(c, n);
+    ASSERT_LT(c, s.cols - n);
+    for (int d = -n; d <= n; ++d) ASSERT_FALSE(bad(idx + d)) << "planar " << idx << " near bad " << idx + d;
+  }
+  for (const int idx : f.point_index) {
+    const int c = idx % s.cols;
+    ASSERT_GE(c, n);
+    ASSERT_LT(c, s.cols - n);
+    ASSERT_FALSE(bad(idx)) << "point feature on bad cell " << idx;
+  }
+  for (const auto& p : f.point_points) ASSERT_TRUE(p.allFinite());
+  for (const auto& p : f.planar_normals) ASSERT_TRUE(p.allFinite());
+}
+
+TEST(Features, SectorCapSpacingAndOrder) {
+  const Scene scene = make_scene(16, 2048);
+  Config cfg;
+  cfg.planar_feats_per_sector = 20;  // small enough to bind on 341-column sectors
+  const form::Features f = form::extract_features(scene.scan, cfg);
+  const int cols = scene.scan.cols;
+  std::vector<int> per_sector(static_cast<size_t>(16 * cfg.num_sectors), 0);
+  bool cap_reached = false;
+  for (const int idx : f.planar_index) {
+    const int c = idx % cols;
+    const int sector = std::min(c / (cols / cfg.num_sectors), cfg.num_sectors - 1);
+    int& k = per_sector[static_cast<size_t>((idx / cols) * cfg.num_sectors + sector)];
+    ++k;
+    cap_reached = cap_reached || k == cfg.planar_feats_per_sector;
+  }
+  for (const int k : per_sector) EXPECT_LE(k, cfg.planar_feats_per_sector);
+  EXPECT_TRUE(cap_reached);
+  // Indices strictly increasing (row then column order) and matching the points.
+  for (size_t i = 1; i < f.planar_index.size(); ++i) ASSERT_LT(f.planar_index[i - 1], f.planar_index[i]);
+  for (size_t i = 1; i < f.point_index.size(); ++i) ASSERT_LT(f.point_index[i - 1], f.point_index[i]);
+  for (size_t i = 0; i < f.point_index.size(); ++i) {
+    ASSERT_EQ(f.point_points[i], scene.scan.points[static_cast<size_t>(f.point_index[i])].cast<double>());
+  }
+  // Any two features (of either type) on a row are at least N columns apart.
+  std::vector<int> all(f.planar_index);
+  all.insert(all.end(), f.point_index.begin(), f.point_index.end());
+  std::sort(all.begin(), all.end());
+  for (size_t i = 1; i < all.size(); ++i) {
+    if (all[i] / cols == all[i - 1] / cols) {
+      ASSERT_GE(all[i] - all[i - 1], cfg.neighbor_points);
+    }
+  }
+}
+
+TEST(Features, PointModesOnRoughRows) {
+  // Zig-zag rows: curvature far above threshold everywhere, so no planar feature and
+  // every column from N to cols-N is eligible for points. 1020 columns = 6 x 170.
+  std::vector<Vector3f> pts;
+  for (int r = 0; r < 2; ++r) {
+    for (int c = 0; c < 1020; ++c) pts.emplace_back(10.0f + ((c % 2) ? 2.0f : 0.0f), 0.01f * c, 0.2f * r);
+  }
+  const Scan s = grid(2, 1020, pts);
+  Config cfg;
+  const form::Features up = form::extract_features(s, cfg);
+  EXPECT_TRUE(up.planar_points.empty());
+  // Sectors 1..4 have 170 contiguous eligible columns: 13 each (notes' table).
+  for (int r = 0; r < 2; ++r) {
+    for (int sector = 1; sector <= 4; ++sector) {
+      int k = 0;
+      for (const int idx : up.point_index) k += (idx / 1020 == r && (idx % 1020) / 170 == sector) ? 1 : 0;
+      EXPECT_EQ(k, 13) << "row " << r << " sector " << sector;
+    }
+  }
+  cfg.upstream_point_selection = false;
+  const form::Features even = form::extract_features(s, cfg);
+  EXPECT_EQ(even.point_points.size(), 2u * 6u * 3u);
+  cfg.point_feats_per_sector = 0;
+  EXPECT_EQ(form::extract_features(s, cfg).size(), 0u);
+}
+
+TEST(Features, PlanarOnlyAblation) {
+  const Scene scene = make_scene(16, 1024);
+  Config cfg;
+  const form::Features base = form::extract_features(scene.scan, cfg);
+  cfg.point_feats_per_sector = 0;
+  const form::Features planar_only = form::extract_features(scene.scan, cfg);
+  EXPECT_GT(base.point_points.size(), 0u);
+  EXPECT_TRUE(planar_only.point_points.empty());
+  EXPECT_TRUE(planar_only.point_index.empty());
+  EXPECT_EQ(planar_only.planar_index, base.planar_index);  // points never affect planar
+}
+
+TEST(Features, DeterministicAcrossRuns) {
+  const Scene scene = make_scene(32, 1024);
+  const Config cfg;
+  const form::Features a = form::extract_features(scene.scan, cfg);
+  const form::Features b = form::extract_features(scene.scan, cfg);
+  EXPECT_EQ(a.planar_index, b.planar_index);
+  EXPECT_EQ(a.point_index, b.point_index);
+  EXPECT_EQ(a.planar_normals, b.planar_normals);
+}
+
+TEST(Features, SingleRowGivesPointFeaturesOnly) {
+  const Scene scene = make_scene(2, 1024);
+  Scan one = scene.scan;
+  one.rows = 1;
+  one.points.resize(1024);
+  one.valid.resize(1024);
+  const form::Features f = form::extract_features(one, Config{});
+  EXPECT_TRUE(f.planar_points.empty());
+  // Planar selection is skipped, so every sector gets the same as a rough row:
+  // sectors 1..4 (170 contiguous columns each) give 13 points as in the notes' table.
+  int k = 0;
+  for (const int idx : f.point_index) k += (idx / 170 == 2) ? 1 : 0;
+  EXPECT_EQ(k, 13);
+}
+
+TEST(Features, BadInputThrows) {
+  const Scene scene = make_scene(4, 64);
+  Config cfg;
+  cfg.neighbor_points = 0;
+  EXPECT_THROW(form::extract_features(scene.scan, cfg), form::Error);
+  cfg = Config{};
+  cfg.radius = -1.0;
+  EXPECT_THROW(form::extract_features(scene.scan, cfg), form::Error);
+  cfg = Config{};
+  cfg.neighbor_points = 40;  // needs 81 columns, the scan has 64
+  EXPECT_THROW(form::extract_features(scene.scan, cfg), form::Error);
+  Scan broken = scene.scan;
+  broken.valid.pop_back();
+  EXPECT_THROW(form::extract_features(broken, Config{}), form::Error);
+  Scan empty;
+  EXPECT_THROW(form::extract_features(empty, Config{}), form::Error);
+}
