@@ -1,0 +1,323 @@
+#include "form/estimator.hpp"
+
+#include <tbb/task_arena.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <string>
+
+#include "form/error.hpp"
+#include "form/keyscans.hpp"
+#include "form/marginalization.hpp"
+#include "form/matching.hpp"
+#include "form/motion_prior.hpp"
+#include "form/smoother.hpp"
+#include "form/voxel_map.hpp"
+
+namespace form {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
+
+// A scan in the window: its keypoints in its own frame, and which of them are map points.
+struct WindowScan {
+  int id = 0;
+  double stamp = 0.0;
+  Pose pose = Pose::Identity();
+  Features features;
+  std::vector<int> planar_in_map;
+  std::vector<int> point_in_map;
+};
+
+}  // namespace
+
+struct Estimator::Impl {
+  Config config;
+  tbb::task_arena arena;
+  KeyscanManager keyscans;
+  std::vector<WindowScan> scans;   // sorted by id
+  std::vector<PairFactor> factors; // every match factor between window scans
+  LinearTerm prior;                // marginal prior (and the first-pose prior)
+  VoxelMap planar_map, point_map;
+  std::vector<MapEntry> entries;   // scratch for map builds
+  ScanMatches matches;
+  std::vector<SmoothedPose> finished;
+  StampedPose prev1, prev2;
+  int next_id = 0;
+  int rows = 0, cols = 0;
+  Pose current = Pose::Identity();
+  ScanStats stats;
+
+  explicit Impl(const Config& c)
+      : config(c),
+        arena(c.num_threads > 0 ? c.num_threads : tbb::task_arena::automatic),
+        keyscans(c),
+        planar_map(c.max_dist_matching),
+        point_map(c.max_dist_matching) {}
+
+  double weight() const { return 1.0 / (config.feature_sigma * config.feature_sigma); }
+
+  Window view() const {
+    Window w;
+    for (const WindowScan& s : scans) {
+      w.ids.push_back(s.id);
+      w.poses.push_back(s.pose);
+      w.features.push_back(&s.features);
+    }
+    return w;
+  }
+  void store(const Window& w) {
+    for (size_t i = 0; i < scans.size(); ++i) scans[i].pose = w.poses[i];
+  }
+
+  // Sec. III-C: the map regenerated from the current (smoothed) poses of the window scans.
+  void rebuild_map() {
+    auto fill = [&](bool planar, VoxelMap& map) {
+      entries.clear();
+      for (const WindowScan& s : scans) {
+        const auto& idx = planar ? s.planar_in_map : s.point_in_map;
+        const auto& pts = planar ? s.features.planar_points : s.features.point_points;
+        for (int i : idx) entries.push_back({(s.pose * pts[static_cast<size_t>(i)]).cast<float>(), s.id, i});
+      }
+      map.build(entries);
+    };
+    fill(true, planar_map);
+    fill(false, point_map);
+  }
+
+  void check_input(const Scan& scan, double stamp) const {
+    if (!std::isfinite(stamp)) throw Error("scan stamp is not finite");
+    if (scan.size() <= 0 || scan.points.size() != static_cast<size_t>(scan.size()) ||
+        scan.valid.size() != scan.points.size()) {
+      throw Error("scan grid is inconsistent: " + std::to_string(scan.rows) + " x " + std::to_string(scan.cols) +
+                  " with " + std::to_string(scan.points.size()) + " points (build scans with form::make_scan)");
+    }
+    if (next_id > 0 && (scan.rows != rows || scan.cols != cols)) {
+      throw Error("scan is " + std::to_string(scan.rows) + " x " + std::to_string(scan.cols) +
+                  " but earlier scans were " + std::to_string(rows) + " x " + std::to_string(cols));
+    }
+    if (next_id > 0 && !(stamp > prev1.stamp)) {
+      throw Error("scan stamp " + std::to_string(stamp) + " is not after the previous one (" +
+                  std::to_string(prev1.stamp) + ")");
+    }
+  }
+
+  Pose predict(double stamp) const {
+    if (next_id == 0) return Pose::Identity();
+    if (next_id == 1) return prev1.pose;
+    return predict_constant_velocity(prev2, prev1, stamp);
+  }
+
+  // Sec. III-B: ICP iterations on the semi-linearized window, then the full solve.
+  void optimize(int k) {
+    const int kslot = static_cast<int>(scans.size()) - 1;
+    Window w = view();
+    std::vector<char> variable(scans.size(), config.disable_smoothing ? 0 : 1);
+    variable[static_cast<size_t>(kslot)] = 1;
+
+    // Previous matches and the prior do not touch scan k: linearize them once per scan.
+    Terms old_terms;
+    old_terms.weight = weight();
+    for (const PairFactor& f : factors) old_terms.factors.push_back(&f);
+    if (!prior.empty()) old_terms.linear.push_back(&prior);
+    LinearTerm cached;
+    if (!config.disable_smoothing) {
+      const DenseSystem sys = linearize(w, old_terms);
+      cached.scans = w.ids;
+      cached.lin = w.poses;
+      cached.H = sys.H;
+      cached.b = sys.g;
+    }
+
+    const std::vector<Pose> smoothed = w.poses;
+    for (int it = 0; it < config.max_num_rematches; ++it) {
+      auto t0 = Clock::now();
+      match_scan(scans.back().features, w.poses[static_cast<size_t>(kslot)], k, planar_map, point_map,
+                 config.max_dist_matching, matches);
+      stats.ms_match += ms_since(t0);
+      t0 = Clock::now();
+      Terms terms;
+      terms.weight = weight();
+      for (const PairFactor& f : matches.factors) terms.factors.push_back(&f);
+      if (!cached.empty()) terms.linear.push_back(&cached);
+      const Pose before = w.poses[static_cast<size_t>(kslot)];
+      // Each iteration starts from the smoothed poses of the last full solve (paper: not
+      // from the previous semi-linearized result), keeping only the new pose.
+      w.poses = smoothed;
+      w.poses[static_cast<size_t>(kslot)] = before;
+      solve(w, terms, variable, config.max_lm_iterations);
+      const Pose after = w.poses[static_cast<size_t>(kslot)];
+      w.poses = smoothed;
+      w.poses[static_cast<size_t>(kslot)] = after;
+      stats.ms_semilinear += ms_since(t0);
+      stats.icp_iterations = it + 1;
+      if (local(before, after).norm() < config.new_pose_threshold) break;
+    }
+
+    // Full nonlinear solve with every factor relinearized.
+    const auto t0 = Clock::now();
+    // Filtering ablation: the other poses are fixed, so their factors are constant.
+    Terms all = config.disable_smoothing ? Terms{} : old_terms;
+    all.weight = weight();
+    for (const PairFactor& f : matches.factors) all.factors.push_back(&f);
+    solve(w, all, variable, config.max_lm_iterations);
+    store(w);
+    stats.ms_full += ms_since(t0);
+  }
+
+  // Sec. III-C: keypoints far from the map (or unmatched) become map points.
+  void insert_into_map(WindowScan& s) const {
+    const double d = config.min_dist_map;
+    for (size_t i = 0; i < s.features.planar_points.size(); ++i) {
+      if (!(static_cast<double>(matches.planar_distance[i]) <= d)) s.planar_in_map.push_back(static_cast<int>(i));
+    }
+    for (size_t i = 0; i < s.features.point_points.size(); ++i) {
+      if (!(static_cast<double>(matches.point_distance[i]) <= d)) s.point_in_map.push_back(static_cast<int>(i));
+    }
+  }
+
+  void manage_window(int k) {
+    std::map<std::pair<int, int>, int> counts;
+    for (const PairFactor& f : factors) counts[{f.query_scan, f.map_scan}] += f.size();
+    const auto match_count = [&](int from, int to) {
+      const auto it = counts.find({from, to});
+      return it == counts.end() ? 0 : it->second;
+    };
+    const auto keypoints = [&](int id) {
+      const auto it = std::lower_bound(scans.begin(), scans.end(), id,
+                                       [](const WindowScan& s, int v) { return s.id < v; });
+      return it == scans.end() ? 0 : static_cast<int>(it->features.size());
+    };
+    const std::vector<int> leave = keyscans.step(k, match_count, keypoints);
+    if (leave.empty()) return;
+    const auto is_leaving = [&](int id) { return std::binary_search(leave.begin(), leave.end(), id); };
+
+    if (!config.disable_smoothing) {
+      Terms terms;
+      terms.weight = weight();
+      for (const PairFactor& f : factors)
+        if (is_leaving(f.query_scan) || is_leaving(f.map_scan)) terms.factors.push_back(&f);
+      if (!prior.empty()) terms.linear.push_back(&prior);
+      prior = marginalize(view(), terms, leave);
+    }
+    std::erase_if(factors, [&](const PairFactor& f) { return is_leaving(f.query_scan) || is_leaving(f.map_scan); });
+    for (const WindowScan& s : scans)
+      if (is_leaving(s.id)) finished.push_back({s.id, s.stamp, s.pose});
+    std::erase_if(scans, [&](const WindowScan& s) { return is_leaving(s.id); });
+  }
+
+  Pose register_scan(const Scan& scan, double stamp) {
+    const auto t_start = Clock::now();
+    check_input(scan, stamp);
+    stats = ScanStats{};
+    auto t0 = Clock::now();
+    Features features = extract_features(scan, config);
+    stats.ms_extract = ms_since(t0);
+    if (features.size() == 0) {
+      throw Error("scan has no features (" + std::to_string(count_valid(scan)) +
+                  " valid points); check min_range/max_range and the grid layout");
+    }
+    const int k = next_id;
+    WindowScan ws;
+    ws.id = k;
+    ws.stamp = stamp;
+    ws.pose = predict(stamp);
+    ws.features = std::move(features);
+    stats.planar_features = static_cast<int>(ws.features.planar_points.size());
+    stats.point_features = static_cast<int>(ws.features.point_points.size());
+
+    t0 = Clock::now();
+    rebuild_map();
+    stats.ms_map = ms_since(t0);
+    scans.push_back(std::move(ws));
+    if (k == 0) {
+      // Prior on the first pose: it defines the world frame.
+      const double w = 1.0 / (config.first_pose_sigma * config.first_pose_sigma);
+      prior.scans = {0};
+      prior.lin = {Pose::Identity()};
+      prior.H = w * Eigen::MatrixXd::Identity(6, 6);
+      prior.b = Eigen::VectorXd::Zero(6);
+      match_scan(scans.back().features, scans.back().pose, k, planar_map, point_map, config.max_dist_matching,
+                 matches);
+    } else {
+      optimize(k);
+    }
+    insert_into_map(scans.back());
+    stats.planar_matches = matches.planar_matches;
+    stats.point_matches = matches.point_matches;
+    for (PairFactor& f : matches.factors) factors.push_back(std::move(f));
+    matches.factors.clear();
+
+    current = scans.back().pose;
+    prev2 = prev1;
+    prev1 = StampedPose{stamp, current};
+    if (scans.size() >= 2) prev2 = StampedPose{scans[scans.size() - 2].stamp, scans[scans.size() - 2].pose};
+    rows = scan.rows;
+    cols = scan.cols;
+    ++next_id;
+
+    t0 = Clock::now();
+    manage_window(k);
+    stats.ms_marginalize = ms_since(t0);
+    stats.scan = k;
+    stats.stamp = stamp;
+    stats.window_size = static_cast<int>(scans.size());
+    stats.keyscans = static_cast<int>(keyscans.keyscans().size());
+    stats.map_points = static_cast<int>(planar_map.size() + point_map.size());
+    stats.ms_total = ms_since(t_start);
+    return current;
+  }
+};
+
+Estimator::Estimator(const Config& config) {
+  validate(config);
+  impl_ = std::make_unique<Impl>(config);
+}
+Estimator::~Estimator() = default;
+Estimator::Estimator(Estimator&&) noexcept = default;
+Estimator& Estimator::operator=(Estimator&&) noexcept = default;
+
+Pose Estimator::register_scan(const Scan& scan, double stamp) {
+  Pose out;
+  impl_->arena.execute([&] { out = impl_->register_scan(scan, stamp); });
+  return out;
+}
+
+const Pose& Estimator::current_pose() const { return impl_->current; }
+const ScanStats& Estimator::last_stats() const { return impl_->stats; }
+int Estimator::num_scans() const { return impl_->next_id; }
+const Config& Estimator::config() const { return impl_->config; }
+
+std::vector<SmoothedPose> Estimator::window_poses() const {
+  std::vector<SmoothedPose> out;
+  for (const WindowScan& s : impl_->scans) out.push_back({s.id, s.stamp, s.pose});
+  return out;
+}
+
+std::vector<SmoothedPose> Estimator::pop_smoothed() {
+  std::vector<SmoothedPose> out;
+  out.swap(impl_->finished);
+  std::sort(out.begin(), out.end(), [](const SmoothedPose& a, const SmoothedPose& b) { return a.scan < b.scan; });
+  return out;
+}
+
+std::vector<MapPoint> Estimator::world_map() const {
+  std::vector<MapPoint> out;
+  for (const WindowScan& s : impl_->scans) {
+    for (int i : s.planar_in_map)
+      out.push_back({s.pose * s.features.planar_points[static_cast<size_t>(i)], s.id, FeatureType::Planar});
+    for (int i : s.point_in_map)
+      out.push_back({s.pose * s.features.point_points[static_cast<size_t>(i)], s.id, FeatureType::Point});
+  }
+  return out;
+}
+
+const Features& Estimator::last_features() const {
+  static const Features kEmpty;
+  return impl_->scans.empty() ? kEmpty : impl_->scans.back().features;
+}
+
+}  // namespace form

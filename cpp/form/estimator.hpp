@@ -1,0 +1,76 @@
+#pragma once
+// The FORM pipeline (paper Fig. 2): extract features, predict the pose, match and solve
+// the semi-linearized window (ICP loop), full nonlinear solve, keyscan management and
+// marginalization, and the map repaired from the smoothed poses for the next scan.
+#include <memory>
+#include <vector>
+
+#include "form/config.hpp"
+#include "form/features.hpp"
+#include "form/lie.hpp"
+#include "form/scan.hpp"
+
+namespace form {
+
+enum class FeatureType : int { Planar = 0, Point = 1 };
+
+struct MapPoint {
+  Eigen::Vector3d position;  // world frame, from the current smoothed pose of its scan
+  int scan = 0;
+  FeatureType type = FeatureType::Planar;
+};
+
+struct SmoothedPose {
+  int scan = 0;
+  double stamp = 0.0;
+  Pose pose = Pose::Identity();
+};
+
+// What happened while registering one scan. Times in milliseconds.
+struct ScanStats {
+  int scan = 0;
+  double stamp = 0.0;
+  int planar_features = 0;
+  int point_features = 0;
+  int planar_matches = 0;  // in the last ICP iteration
+  int point_matches = 0;
+  int icp_iterations = 0;
+  int window_size = 0;  // poses in the window after marginalization
+  int keyscans = 0;
+  int map_points = 0;
+  double ms_extract = 0, ms_map = 0, ms_match = 0, ms_semilinear = 0, ms_full = 0, ms_marginalize = 0, ms_total = 0;
+};
+
+class Estimator {
+ public:
+  explicit Estimator(const Config& config = Config());
+  ~Estimator();
+  Estimator(Estimator&&) noexcept;
+  Estimator& operator=(Estimator&&) noexcept;
+
+  // Registers the next scan, taken at `stamp` [s] (sweep start); returns its pose in the
+  // world frame (the first scan's frame). Throws form::Error on bad input (wrong grid size,
+  // no valid point, no features, a stamp not after the previous one); the estimator is
+  // then unchanged and the next scan can be registered.
+  Pose register_scan(const Scan& scan, double stamp);
+
+  const Pose& current_pose() const;
+  const ScanStats& last_stats() const;
+  int num_scans() const;  // scans registered so far
+  const Config& config() const;
+
+  // Current estimates of the scans in the window, oldest first.
+  std::vector<SmoothedPose> window_poses() const;
+  // Final poses of the scans that left the window since the last call (oldest first).
+  std::vector<SmoothedPose> pop_smoothed();
+  // The world map: the map keypoints of every window scan at its smoothed pose.
+  std::vector<MapPoint> world_map() const;
+  // Keypoints of the last scan, in its own frame.
+  const Features& last_features() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace form

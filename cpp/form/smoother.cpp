@@ -1,0 +1,187 @@
+#include "form/smoother.hpp"
+
+#include <tbb/parallel_for.h>
+
+#include <Eigen/Cholesky>
+#include <algorithm>
+#include <cmath>
+
+namespace form {
+namespace {
+
+// Pair factors hold thousands of matches but the window has few pairs: split them into
+// chunks so the work spreads over threads evenly.
+struct Chunk {
+  const PairFactor* factor;
+  int qslot, mslot;
+  int planar_begin, planar_end, point_begin, point_end;
+};
+constexpr int kChunk = 1024;
+
+std::vector<Chunk> make_chunks(const Window& w, const Terms& terms) {
+  std::vector<Chunk> chunks;
+  for (const PairFactor* f : terms.factors) {
+    const int qs = w.slot(f->query_scan), ms = w.slot(f->map_scan);
+    if (qs < 0 || ms < 0) continue;
+    const int np = static_cast<int>(f->planar.size()), nq = static_cast<int>(f->point.size());
+    for (int b = 0; b < np; b += kChunk) chunks.push_back({f, qs, ms, b, std::min(np, b + kChunk), 0, 0});
+    for (int b = 0; b < nq; b += kChunk) chunks.push_back({f, qs, ms, 0, 0, b, std::min(nq, b + kChunk)});
+  }
+  return chunks;
+}
+
+std::span<const Match> planar_of(const Chunk& c) {
+  return std::span<const Match>(c.factor->planar).subspan(static_cast<size_t>(c.planar_begin),
+                                                          static_cast<size_t>(c.planar_end - c.planar_begin));
+}
+std::span<const Match> point_of(const Chunk& c) {
+  return std::span<const Match>(c.factor->point).subspan(static_cast<size_t>(c.point_begin),
+                                                         static_cast<size_t>(c.point_end - c.point_begin));
+}
+
+// e_i = local(lin_i, X_i) for each block of a linear term; blocks outside the window
+// are treated as at their linearization point.
+Eigen::VectorXd term_error(const Window& w, const std::vector<Pose>& poses, const LinearTerm& t,
+                           std::vector<int>* slots) {
+  Eigen::VectorXd e = Eigen::VectorXd::Zero(6 * static_cast<int>(t.scans.size()));
+  if (slots != nullptr) slots->assign(t.scans.size(), -1);
+  for (size_t i = 0; i < t.scans.size(); ++i) {
+    const int s = w.slot(t.scans[i]);
+    if (s < 0) continue;
+    if (slots != nullptr) (*slots)[i] = s;
+    e.segment<6>(6 * static_cast<int>(i)) = local(t.lin[i], poses[static_cast<size_t>(s)]);
+  }
+  return e;
+}
+
+}  // namespace
+
+int Window::slot(int scan_id) const {
+  const auto it = std::lower_bound(ids.begin(), ids.end(), scan_id);
+  return (it != ids.end() && *it == scan_id) ? static_cast<int>(it - ids.begin()) : -1;
+}
+
+DenseSystem linearize(const Window& w, const Terms& terms) {
+  const int n = 6 * w.size();
+  DenseSystem sys;
+  sys.H = Eigen::MatrixXd::Zero(n, n);
+  sys.g = Eigen::VectorXd::Zero(n);
+  const std::vector<Chunk> chunks = make_chunks(w, terms);
+  std::vector<PairLinearization> parts(chunks.size());
+  tbb::parallel_for(size_t{0}, chunks.size(), [&](size_t i) {
+    const Chunk& c = chunks[i];
+    parts[i] = linearize_pair(planar_of(c), point_of(c), *w.features[static_cast<size_t>(c.qslot)],
+                              *w.features[static_cast<size_t>(c.mslot)], w.poses[static_cast<size_t>(c.qslot)],
+                              w.poses[static_cast<size_t>(c.mslot)], terms.weight);
+  });
+  // Serial, ordered accumulation: deterministic whatever the thread count.
+  for (size_t i = 0; i < chunks.size(); ++i) {
+    const int q = 6 * chunks[i].qslot, m = 6 * chunks[i].mslot;
+    const PairLinearization& p = parts[i];
+    sys.H.block<6, 6>(q, q) += p.H.block<6, 6>(0, 0);
+    sys.H.block<6, 6>(q, m) += p.H.block<6, 6>(0, 6);
+    sys.H.block<6, 6>(m, q) += p.H.block<6, 6>(6, 0);
+    sys.H.block<6, 6>(m, m) += p.H.block<6, 6>(6, 6);
+    sys.g.segment<6>(q) += p.g.head<6>();
+    sys.g.segment<6>(m) += p.g.tail<6>();
+    sys.cost += p.cost;
+  }
+  std::vector<int> slots;
+  for (const LinearTerm* t : terms.linear) {
+    const Eigen::VectorXd e = term_error(w, w.poses, *t, &slots);
+    const Eigen::VectorXd grad = t->H * e + t->b;
+    sys.cost += 0.5 * e.dot(t->H * e) + t->b.dot(e);
+    for (size_t i = 0; i < slots.size(); ++i) {
+      if (slots[i] < 0) continue;
+      sys.g.segment<6>(6 * slots[i]) += grad.segment<6>(6 * static_cast<int>(i));
+      for (size_t j = 0; j < slots.size(); ++j) {
+        if (slots[j] < 0) continue;
+        sys.H.block<6, 6>(6 * slots[i], 6 * slots[j]) +=
+            t->H.block<6, 6>(6 * static_cast<int>(i), 6 * static_cast<int>(j));
+      }
+    }
+  }
+  return sys;
+}
+
+double total_cost(const Window& w, const std::vector<Pose>& poses, const Terms& terms) {
+  const std::vector<Chunk> chunks = make_chunks(w, terms);
+  std::vector<double> parts(chunks.size(), 0.0);
+  tbb::parallel_for(size_t{0}, chunks.size(), [&](size_t i) {
+    const Chunk& c = chunks[i];
+    parts[i] = pair_cost(planar_of(c), point_of(c), *w.features[static_cast<size_t>(c.qslot)], *w.features[static_cast<size_t>(c.mslot)],
+                         poses[static_cast<size_t>(c.qslot)], poses[static_cast<size_t>(c.mslot)], terms.weight);
+  });
+  double cost = 0.0;
+  for (double p : parts) cost += p;
+  for (const LinearTerm* t : terms.linear) {
+    const Eigen::VectorXd e = term_error(w, poses, *t, nullptr);
+    cost += 0.5 * e.dot(t->H * e) + t->b.dot(e);
+  }
+  return cost;
+}
+
+SolveReport solve(Window& w, const Terms& terms, const std::vector<char>& variable, int max_iterations) {
+  SolveReport report;
+  std::vector<int> var_slots;
+  for (int s = 0; s < w.size(); ++s) {
+    if (variable[static_cast<size_t>(s)] != 0) var_slots.push_back(s);
+  }
+  const int m = 6 * static_cast<int>(var_slots.size());
+  if (m == 0) return report;
+
+  double lambda = 1e-5;
+  std::vector<Pose> trial = w.poses;
+  DenseSystem sys = linearize(w, terms);
+  report.initial_cost = report.final_cost = sys.cost;
+  Eigen::MatrixXd A(m, m);
+  Eigen::VectorXd g(m);
+  for (int it = 0; it < max_iterations; ++it) {
+    // Reduce the system to the free poses.
+    for (size_t i = 0; i < var_slots.size(); ++i) {
+      g.segment<6>(6 * static_cast<int>(i)) = sys.g.segment<6>(6 * var_slots[i]);
+      for (size_t j = 0; j < var_slots.size(); ++j) {
+        A.block<6, 6>(6 * static_cast<int>(i), 6 * static_cast<int>(j)) =
+            sys.H.block<6, 6>(6 * var_slots[i], 6 * var_slots[j]);
+      }
+    }
+    const Eigen::VectorXd diag = A.diagonal();
+    bool accepted = false;
+    double new_cost = sys.cost;
+    Eigen::VectorXd delta;
+    while (lambda < 1e8) {
+      Eigen::MatrixXd damped = A;
+      // Relative (Marquardt) damping plus a tiny absolute floor, so a pose without any
+      // constraint keeps its value instead of making the system singular.
+      damped.diagonal() += lambda * diag + Eigen::VectorXd::Constant(m, 1e-9 + lambda * 1e-6);
+      delta = damped.ldlt().solve(-g);
+      if (!delta.allFinite()) {
+        lambda *= 10.0;
+        continue;
+      }
+      trial = w.poses;
+      for (size_t i = 0; i < var_slots.size(); ++i) {
+        trial[static_cast<size_t>(var_slots[i])] =
+            retract(w.poses[static_cast<size_t>(var_slots[i])], delta.segment<6>(6 * static_cast<int>(i)));
+      }
+      new_cost = total_cost(w, trial, terms);
+      if (std::isfinite(new_cost) && new_cost <= sys.cost) {
+        accepted = true;
+        break;
+      }
+      lambda *= 10.0;
+    }
+    report.iterations = it + 1;
+    if (!accepted) break;
+    const double decrease = sys.cost - new_cost;
+    w.poses.swap(trial);
+    lambda = std::max(lambda / 10.0, 1e-9);
+    report.final_cost = new_cost;
+    if (decrease <= 1e-6 * sys.cost || delta.lpNorm<Eigen::Infinity>() < 1e-9) break;
+    sys = linearize(w, terms);
+  }
+  for (auto& p : w.poses) p = normalized(p);
+  return report;
+}
+
+}  // namespace form

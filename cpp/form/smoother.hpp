@@ -1,0 +1,58 @@
+#pragma once
+// The dense fixed-lag smoother (Sec. III-B): Levenberg-Marquardt over the window poses
+// on the dense normal equations. The window is small (tens of poses) and every pose is
+// connected to most others, so a dense solve is both simpler and faster than a sparse one.
+#include <Eigen/Core>
+#include <vector>
+
+#include "form/factors.hpp"
+#include "form/lie.hpp"
+
+namespace form {
+
+// A quadratic term on a set of poses, fixed at linearization points `lin`:
+// cost = 0.5 e^T H e + b^T e with e_i = local(lin_i, X_i). Used for the marginal prior
+// (Schur complement of what was marginalized) and for the semi-linearized cache.
+struct LinearTerm {
+  std::vector<int> scans;  // scan ids, one 6-block each, in this order in H and b
+  std::vector<Pose> lin;
+  Eigen::MatrixXd H;
+  Eigen::VectorXd b;
+  bool empty() const { return scans.empty(); }
+};
+
+// The poses the solver works on. `ids` is sorted; slot i holds scan ids[i].
+struct Window {
+  std::vector<int> ids;
+  std::vector<Pose> poses;
+  std::vector<const Features*> features;
+  int slot(int scan_id) const;  // -1 when the scan is not in the window
+  int size() const { return static_cast<int>(ids.size()); }
+};
+
+struct Terms {
+  std::vector<const PairFactor*> factors;
+  std::vector<const LinearTerm*> linear;
+  double weight = 1.0;  // 1 / sigma^2 of the feature residuals
+};
+
+// Gauss-Newton normal equations over all window slots (6 per slot, slot order).
+struct DenseSystem {
+  Eigen::MatrixXd H;
+  Eigen::VectorXd g;
+  double cost = 0.0;
+};
+DenseSystem linearize(const Window& window, const Terms& terms);
+double total_cost(const Window& window, const std::vector<Pose>& poses, const Terms& terms);
+
+struct SolveReport {
+  int iterations = 0;
+  double initial_cost = 0.0;
+  double final_cost = 0.0;
+};
+
+// Levenberg-Marquardt on the poses of the slots with variable[slot] != 0; the others stay
+// fixed. Updates window.poses in place.
+SolveReport solve(Window& window, const Terms& terms, const std::vector<char>& variable, int max_iterations);
+
+}  // namespace form
