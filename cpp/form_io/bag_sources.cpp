@@ -1,0 +1,108 @@
+// ScanSources over ROS 1 bags, ROS 2 bags and MCAP files: pick the PointCloud2
+// topic, decode each message and organize it into a Frame.
+#include "form_io/bag_sources.hpp"
+
+#include <algorithm>
+
+#include "form/error.hpp"
+#include "form_io/cdr.hpp"
+#include "form_io/mcap_reader.hpp"
+#include "form_io/pointcloud2.hpp"
+#include "form_io/ros1_bag.hpp"
+#include "form_io/ros2_bag.hpp"
+
+namespace form::io {
+namespace {
+
+std::string join_topics(const std::vector<BagTopic>& topics, bool pointcloud_only) {
+  std::string s;
+  for (const BagTopic& t : topics) {
+    if (pointcloud_only && !is_pointcloud2_type(t.type)) continue;
+    s += (s.empty() ? "" : ", ") + t.name;
+    if (!pointcloud_only) s += " [" + t.type + "]";
+  }
+  return s.empty() ? "none" : s;
+}
+
+// `wanted` may differ from the stored name by a leading '/' (ROS 2 topics often lack it).
+bool same_topic(const std::string& a, const std::string& b) {
+  auto strip = [](const std::string& s) { return s.empty() || s[0] != '/' ? s : s.substr(1); };
+  return strip(a) == strip(b);
+}
+
+}  // namespace
+
+std::string choose_pointcloud_topic(const std::vector<BagTopic>& topics, const std::string& wanted,
+                                    const std::string& file) {
+  if (!wanted.empty()) {
+    for (const BagTopic& t : topics) {
+      if (!same_topic(t.name, wanted)) continue;
+      if (!is_pointcloud2_type(t.type)) {
+        throw Error(file + ": topic " + t.name + " is " + t.type + ", not sensor_msgs/PointCloud2");
+      }
+      return t.name;
+    }
+    throw Error(file + ": no topic " + wanted + " (PointCloud2 topics: " + join_topics(topics, true) + ")");
+  }
+  std::vector<std::string> clouds;
+  for (const BagTopic& t : topics)
+    if (is_pointcloud2_type(t.type)) clouds.push_back(t.name);
+  if (clouds.empty()) {
+    throw Error("no sensor_msgs/PointCloud2 topic in " + file + " (topics: " + join_topics(topics, false) + ")");
+  }
+  if (clouds.size() > 1) {
+    throw Error(file + ": several PointCloud2 topics (" + join_topics(topics, true) + "); choose one with --topic");
+  }
+  return clouds.front();
+}
+
+namespace {
+
+template <typename Reader>
+class BagScanSource : public ScanSource {
+ public:
+  BagScanSource(std::unique_ptr<Reader> reader, const SourceOptions& options, std::string kind)
+      : reader_(std::move(reader)), organize_(organize_options(options)), kind_(std::move(kind)) {
+    topic_ = choose_pointcloud_topic(reader_->topics(), options.topic, reader_->path());
+    reader_->select(topic_);
+  }
+
+  std::optional<Frame> next() override {
+    BagMessage m;
+    if (!reader_->next(m)) return std::nullopt;
+    const PointCloud2 cloud = m.encoding == MessageEncoding::Cdr ? decode_cdr_pointcloud2(m.data, m.size, m.origin)
+                                                                 : decode_ros1_pointcloud2(m.data, m.size, m.origin);
+    Frame frame = make_frame(to_raw_cloud(cloud, m.origin), organize_, index_++);
+    frame.origin = m.origin;
+    return frame;
+  }
+
+  std::string description() const override {
+    return kind_ + " " + reader_->path() + ", topic " + topic_ + " (" + std::to_string(reader_->selected_count()) +
+           " scans)";
+  }
+  std::optional<size_t> size_hint() const override { return reader_->selected_count(); }
+
+ private:
+  std::unique_ptr<Reader> reader_;
+  OrganizeOptions organize_;
+  std::string kind_;
+  std::string topic_;
+  int index_ = 0;
+};
+
+}  // namespace
+
+std::unique_ptr<ScanSource> open_rosbag_source(const std::string& path, const SourceOptions& options) {
+  return std::make_unique<BagScanSource<Ros1Bag>>(std::make_unique<Ros1Bag>(path), options, "ROS 1 bag");
+}
+
+std::unique_ptr<ScanSource> open_ros2_source(const std::string& path, const SourceOptions& options) {
+  return std::make_unique<BagScanSource<Ros2Bag>>(std::make_unique<Ros2Bag>(path), options, "ROS 2 bag");
+}
+
+std::unique_ptr<ScanSource> open_mcap_source(const std::string& path, const SourceOptions& options) {
+  return std::make_unique<BagScanSource<McapReader>>(std::make_unique<McapReader>(path), options, "MCAP file");
+}
+
+}  // namespace form::io
