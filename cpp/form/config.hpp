@@ -14,8 +14,9 @@ struct Config {
   double radius = 1.0;               // delta_radius for the normal neighbourhood [m]
   int min_points = 5;                // minimum neighbourhood size for a normal
   // Take point features the way the authors' code does (several passes per sector,
-  // so more than N_point are taken; upstream notes 2.13.1).
-  bool upstream_point_selection = true;
+  // so more than N_point are taken). Off by default: on the simulated sequences the
+  // extra point features add drift (see README, "Choices made by measurement").
+  bool upstream_point_selection = false;
   // Half-width, in columns, of the window searched on the adjacent scanlines for a
   // normal's nearest point; <= 0 searches the whole scanline (the authors' choice).
   int normal_search_columns = 32;
