@@ -1,9 +1,9 @@
 // Sec. III-A feature extraction: validity masks, curvature, per-sector selection of
 // planar and point features, then scan-only normals for the planar ones.
 #include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 
-#include <memory>
 #include <string>
 
 #include "form/curvature.hpp"
@@ -32,6 +32,17 @@ void check_scan(const Scan& scan, const Config& config) {
   }
 }
 
+// One row's working buffers, reused for every row a thread handles.
+struct RowScratch {
+  std::vector<std::uint8_t> planar_valid, point_valid, blocked;
+  std::vector<std::uint64_t> candidates;
+  std::vector<int> eligible, planar_out, point_out;
+
+  explicit RowScratch(size_t cols)
+      : planar_valid(cols), point_valid(cols), blocked(cols), candidates(cols), eligible(cols),
+        planar_out(cols), point_out(cols) {}
+};
+
 }  // namespace
 
 // Runs in the caller's TBB arena (the pipeline limits threads with a task_arena).
@@ -45,79 +56,79 @@ Features extract_features(const Scan& scan, const Config& user_config) {
   if (scan.rows < 2) config.planar_feats_per_sector = 0;
   const int rows = scan.rows;
   const int cols = scan.cols;
-  const size_t n = static_cast<size_t>(scan.size());
 
-  // Per-call buffers; every row works on its own slice, so rows run in parallel
-  // without locks and the result does not depend on scheduling.
-  std::vector<std::uint8_t> usable(n), planar_valid(n), point_valid(n), blocked(n);
-  const auto candidates = std::make_unique_for_overwrite<PlanarCandidate[]>(n);
-  const auto ints = std::make_unique_for_overwrite<int[]>(3 * n);
+  // Features on a row are >= N columns apart, so a row holds at most this many
+  // (planar picks first, then point picks). Rows write disjoint slots: parallel
+  // and deterministic.
+  const size_t stride = static_cast<size_t>((cols - 1) / config.neighbor_points + 1);
+  std::vector<std::uint8_t> usable(static_cast<size_t>(scan.size()));
+  std::vector<int> picks(stride * static_cast<size_t>(rows));
   std::vector<RowCounts> counts(static_cast<size_t>(rows));
+  tbb::enumerable_thread_specific<RowScratch> scratch([cols] { return RowScratch(static_cast<size_t>(cols)); });
 
-  auto slice = [&](auto* data, int row) { return std::span(data + static_cast<size_t>(row) * cols, cols); };
   tbb::parallel_for(tbb::blocked_range<int>(0, rows), [&](const tbb::blocked_range<int>& range) {
+    RowScratch& s = scratch.local();
     for (int r = range.begin(); r != range.end(); ++r) {
-      compute_row_validity(scan, r, config, slice(usable.data(), r), slice(planar_valid.data(), r),
-                           slice(point_valid.data(), r));
-      const RowBuffers buffers{slice(planar_valid.data(), r), slice(point_valid.data(), r),
-                               slice(blocked.data(), r),      slice(candidates.get(), r),
-                               slice(ints.get(), r),          slice(ints.get() + n, r),
-                               slice(ints.get() + 2 * n, r)};
-      counts[static_cast<size_t>(r)] = select_row_features(scan, r, config, buffers);
+      const auto usable_row = std::span(usable).subspan(static_cast<size_t>(r) * cols, static_cast<size_t>(cols));
+      compute_row_validity(scan, r, config, usable_row, s.planar_valid, s.point_valid);
+      const RowBuffers buffers{s.planar_valid, s.point_valid, s.blocked,  s.candidates,
+                               s.eligible,     s.planar_out,  s.point_out};
+      const RowCounts k = select_row_features(scan, r, config, buffers);
+      if (static_cast<size_t>(k.planar + k.point) > stride) {
+        throw Error("extract_features: internal error, features closer than neighbor_points on a row");
+      }
+      int* out = picks.data() + static_cast<size_t>(r) * stride;
+      out = std::copy_n(s.planar_out.begin(), k.planar, out);
+      std::copy_n(s.point_out.begin(), k.point, out);
+      counts[static_cast<size_t>(r)] = k;
     }
   });
 
-  // Planar candidates in row, then column order; one result slot each.
-  std::vector<int> planar_cand;
+  size_t num_cand = 0;
   size_t num_points = 0;
-  for (int r = 0; r < rows; ++r) num_points += static_cast<size_t>(counts[static_cast<size_t>(r)].point);
-  {
-    size_t total = 0;
-    for (int r = 0; r < rows; ++r) total += static_cast<size_t>(counts[static_cast<size_t>(r)].planar);
-    planar_cand.reserve(total);
-  }
-  for (int r = 0; r < rows; ++r) {
-    const auto cols_taken = slice(ints.get() + n, r).first(static_cast<size_t>(counts[static_cast<size_t>(r)].planar));
-    for (const int c : cols_taken) planar_cand.push_back(scan.index(r, c));
+  for (const RowCounts& k : counts) {
+    num_cand += static_cast<size_t>(k.planar);
+    num_points += static_cast<size_t>(k.point);
   }
 
-  const size_t num_cand = planar_cand.size();
-  std::vector<Eigen::Vector3d> normals(num_cand);
+  // Planar candidates in row, then column order; each gets its result slot, filled in
+  // parallel, then the failures are compacted out in order.
+  Features out;
+  out.planar_index.reserve(num_cand);
+  out.point_index.reserve(num_points);
+  for (int r = 0; r < rows; ++r) {
+    const int* row_picks = picks.data() + static_cast<size_t>(r) * stride;
+    const RowCounts& k = counts[static_cast<size_t>(r)];
+    for (int i = 0; i < k.planar; ++i) out.planar_index.push_back(scan.index(r, row_picks[i]));
+    for (int i = k.planar; i < k.planar + k.point; ++i) out.point_index.push_back(scan.index(r, row_picks[i]));
+  }
+  out.planar_normals.resize(num_cand);
   std::vector<std::uint8_t> ok(num_cand, 0);
   tbb::parallel_for(tbb::blocked_range<size_t>(0, num_cand, 64), [&](const tbb::blocked_range<size_t>& range) {
     for (size_t i = range.begin(); i != range.end(); ++i) {
-      const int idx = planar_cand[i];
+      const int idx = out.planar_index[i];
       const auto normal = estimate_normal(scan, usable, idx / cols, idx % cols, config);
       if (normal) {
-        normals[i] = *normal;
+        out.planar_normals[i] = *normal;
         ok[i] = 1;
       }
     }
   });
 
-  Features out;
-  size_t num_planar = 0;
-  for (const auto v : ok) num_planar += v;
-  out.planar_points.reserve(num_planar);
-  out.planar_normals.reserve(num_planar);
-  out.planar_index.reserve(num_planar);
+  // Dropped candidates keep their columns blocked for point features (as upstream).
+  size_t kept = 0;
   for (size_t i = 0; i < num_cand; ++i) {
-    if (!ok[i]) continue;  // dropped; its columns stay blocked for point features
-    const int idx = planar_cand[i];
-    out.planar_points.push_back(scan.points[static_cast<size_t>(idx)].cast<double>());
-    out.planar_normals.push_back(normals[i]);
-    out.planar_index.push_back(idx);
+    if (!ok[i]) continue;
+    out.planar_index[kept] = out.planar_index[i];
+    out.planar_normals[kept] = out.planar_normals[i];
+    ++kept;
   }
+  out.planar_index.resize(kept);
+  out.planar_normals.resize(kept);
+  out.planar_points.reserve(kept);
+  for (const int idx : out.planar_index) out.planar_points.push_back(scan.points[static_cast<size_t>(idx)].cast<double>());
   out.point_points.reserve(num_points);
-  out.point_index.reserve(num_points);
-  for (int r = 0; r < rows; ++r) {
-    const auto taken = slice(ints.get() + 2 * n, r).first(static_cast<size_t>(counts[static_cast<size_t>(r)].point));
-    for (const int c : taken) {
-      const int idx = scan.index(r, c);
-      out.point_points.push_back(scan.at(r, c).cast<double>());
-      out.point_index.push_back(idx);
-    }
-  }
+  for (const int idx : out.point_index) out.point_points.push_back(scan.points[static_cast<size_t>(idx)].cast<double>());
   return out;
 }
 

@@ -1,6 +1,7 @@
 #include "form/feature_selection.hpp"
 
 #include <algorithm>
+#include <bit>
 
 #include "form/curvature.hpp"
 
@@ -20,17 +21,21 @@ void block_columns(std::span<std::uint8_t> blocked, int col, int n) {
   for (int c = lo; c <= hi; ++c) blocked[c] = 1;
 }
 
-int select_planar_in_sector(std::span<PlanarCandidate> candidates, double threshold, int cap, int n,
-                            std::span<std::uint8_t> blocked, std::span<int> out) {
-  std::sort(candidates.begin(), candidates.end(), [](const PlanarCandidate& a, const PlanarCandidate& b) {
-    return a.score < b.score || (a.score == b.score && a.col < b.col);
-  });
+std::uint64_t planar_key(double score, int col) {
+  const float f = static_cast<float>(score);
+  return (static_cast<std::uint64_t>(std::bit_cast<std::uint32_t>(f)) << 32) | static_cast<std::uint32_t>(col);
+}
+
+int select_planar_in_sector(std::span<std::uint64_t> keys, int cap, int n, std::span<std::uint8_t> blocked,
+                            std::span<int> out) {
+  std::sort(keys.begin(), keys.end());
   int taken = 0;
-  for (const PlanarCandidate& cand : candidates) {
-    if (taken >= cap || !(cand.score < threshold)) break;  // sorted: the rest are larger
-    if (blocked[cand.col]) continue;
-    out[taken++] = cand.col;
-    block_columns(blocked, cand.col, n);
+  for (const std::uint64_t key : keys) {
+    if (taken >= cap) break;
+    const int col = key_column(key);
+    if (blocked[col]) continue;
+    out[taken++] = col;
+    block_columns(blocked, col, n);
   }
   return taken;
 }
@@ -85,11 +90,10 @@ RowCounts select_row_features(const Scan& scan, int row, const Config& config, c
     for (int c = range.begin; c < range.end; ++c) {
       if (!buf.planar_valid[c]) continue;  // invalid points count as +inf: never planar
       const double score = planar_score(scan, row, c, n);
-      if (score < config.planar_threshold) buf.candidates[num_cand++] = {score, c};
+      if (score < config.planar_threshold) buf.candidates[num_cand++] = planar_key(score, c);
     }
-    counts.planar += select_planar_in_sector(buf.candidates.subspan(0, num_cand), config.planar_threshold,
-                                             config.planar_feats_per_sector, n, buf.blocked,
-                                             buf.planar_out.subspan(counts.planar));
+    counts.planar += select_planar_in_sector(buf.candidates.subspan(0, num_cand), config.planar_feats_per_sector, n,
+                                             buf.blocked, buf.planar_out.subspan(counts.planar));
   }
   std::sort(buf.planar_out.begin(), buf.planar_out.begin() + counts.planar);
 

@@ -24,17 +24,18 @@ ColumnRange sector_columns(int cols, int num_sectors, int sector);
 // Blocks columns col-(n-1)..col+(n-1), clamped to the row.
 void block_columns(std::span<std::uint8_t> blocked, int col, int n);
 
-struct PlanarCandidate {
-  double score;  // planar_score(): (N * kappa)^2
-  int col;
-};
+// Sort key of a planar candidate: its score (planar_score(), already known to be
+// below the threshold) rounded to float in the high 32 bits, since non-negative floats
+// order like their bit patterns, and the column in the low 32 bits. One integer sort
+// then orders by score with ties broken by column (deterministic).
+std::uint64_t planar_key(double score, int col);
+inline int key_column(std::uint64_t key) { return static_cast<int>(key & 0xffffffffu); }
 
-// Sorts `candidates` by score (ties by column, for determinism) and walks from the
-// smallest: a candidate is taken if its column is unblocked and score < threshold,
-// until `cap` are taken. Writes taken columns to `out` (size >= min(cap, candidates))
-// and returns how many.
-int select_planar_in_sector(std::span<PlanarCandidate> candidates, double threshold, int cap, int n,
-                            std::span<std::uint8_t> blocked, std::span<int> out);
+// Sorts the keys of one sector's candidates and walks from the smallest score: a
+// candidate is taken if its column is unblocked, until `cap` are taken. Writes taken
+// columns to `out` (size >= min(cap, keys)) and returns how many.
+int select_planar_in_sector(std::span<std::uint64_t> keys, int cap, int n, std::span<std::uint8_t> blocked,
+                            std::span<int> out);
 
 // Point features, authors' behaviour (upstream notes 2.13.1). `eligible` are the
 // candidate columns in increasing order. With factor = 1 + |U| / n_point, passes
@@ -55,7 +56,7 @@ struct RowBuffers {
   std::span<const std::uint8_t> planar_valid;
   std::span<const std::uint8_t> point_valid;
   std::span<std::uint8_t> blocked;
-  std::span<PlanarCandidate> candidates;
+  std::span<std::uint64_t> candidates;
   std::span<int> eligible;
   std::span<int> planar_out;
   std::span<int> point_out;

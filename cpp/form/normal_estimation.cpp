@@ -8,7 +8,10 @@ namespace form {
 std::optional<Eigen::Vector3d> normal_from_scatter(const Eigen::Matrix3d& sigma, int count, int min_points,
                                                    const Eigen::Vector3d& f) {
   if (count < min_points || !sigma.allFinite()) return std::nullopt;
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(sigma);
+  // Closed-form 3x3 solver: several times faster than the iterative one, and its
+  // absolute eigenvalue error (~1e-15 l2) is far below the thresholds used here.
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver;
+  solver.computeDirect(sigma);
   if (solver.info() != Eigen::Success) return std::nullopt;
   const Eigen::Vector3d& l = solver.eigenvalues();  // ascending
   if (!(l(1) > 4.0 * l(0)) || !(l(1) > 1e-4 * l(2))) return std::nullopt;
@@ -50,7 +53,8 @@ void add_row_neighbours(const Scan& scan, std::span<const std::uint8_t> usable, 
 }
 
 // Column of the nearest usable point to f on `row` within the search window and
-// closer than `radius`, or -1.
+// closer than `radius`, or -1. Distances in float: the points are float anyway and
+// this loop is the widest part of normal estimation.
 int nearest_on_row(const Scan& scan, std::span<const std::uint8_t> usable, int row, int col,
                    const Eigen::Vector3d& f, const Config& config) {
   int lo = 0;
@@ -59,13 +63,15 @@ int nearest_on_row(const Scan& scan, std::span<const std::uint8_t> usable, int r
     lo = std::max(lo, col - config.normal_search_columns);
     hi = std::min(hi, col + config.normal_search_columns);
   }
-  double best = config.radius * config.radius;
+  const Eigen::Vector3f ff = f.cast<float>();
+  const size_t base = static_cast<size_t>(scan.index(row, 0));
+  const Eigen::Vector3f* points = scan.points.data() + base;
+  const std::uint8_t* ok = usable.data() + base;
+  float best = static_cast<float>(config.radius * config.radius);
   int best_col = -1;
   for (int c = lo; c <= hi; ++c) {
-    const int idx = scan.index(row, c);
-    if (!usable[static_cast<size_t>(idx)]) continue;
-    const double d2 = (scan.points[static_cast<size_t>(idx)].cast<double>() - f).squaredNorm();
-    if (d2 < best) {
+    const float d2 = (points[c] - ff).squaredNorm();
+    if (ok[c] && d2 < best) {  // d2 of an unusable (maybe NaN) point is never used
       best = d2;
       best_col = c;
     }

@@ -162,11 +162,19 @@ TEST(Features, SectorColumns) {
 }
 
 TEST(Features, PlanarSelectionSortsCapsAndSpaces) {
-  // N = 3 blocks +-2. Scores: col 10 best, then 11 (blocked by 10), 13, 20, 30 (too high).
-  std::vector<form::PlanarCandidate> cand{{0.5, 20}, {0.1, 11}, {0.0, 10}, {0.3, 13}, {2.0, 30}};
+  // N = 3 blocks +-2. Scores: col 10 best, then 11 (blocked by 10), 13, 20; 14 ties
+  // with 13 and loses on column, then is blocked by 13.
+  auto keys = [] {
+    return std::vector<std::uint64_t>{form::planar_key(0.5, 20), form::planar_key(0.1, 11),
+                                      form::planar_key(0.0, 10), form::planar_key(0.3, 14),
+                                      form::planar_key(0.3, 13)};
+  };
+  EXPECT_EQ(form::key_column(form::planar_key(0.25, 1234)), 1234);
+  EXPECT_LT(form::planar_key(0.25, 1234), form::planar_key(0.5, 0));
+  std::vector<std::uint64_t> k = keys();
   std::vector<std::uint8_t> blocked(40, 0);
   std::vector<int> out(5, -1);
-  int n = form::select_planar_in_sector(cand, 1.0, 10, 3, blocked, out);
+  int n = form::select_planar_in_sector(k, 10, 3, blocked, out);
   ASSERT_EQ(n, 3);
   EXPECT_EQ(out[0], 10);
   EXPECT_EQ(out[1], 13);
@@ -177,12 +185,38 @@ TEST(Features, PlanarSelectionSortsCapsAndSpaces) {
   EXPECT_EQ(blocked[22], 1);
   EXPECT_EQ(blocked[23], 0);
   // Cap of 2.
-  std::vector<form::PlanarCandidate> cand2{{0.5, 20}, {0.1, 11}, {0.0, 10}, {0.3, 13}};
+  k = keys();
   std::fill(blocked.begin(), blocked.end(), 0);
-  n = form::select_planar_in_sector(cand2, 1.0, 2, 3, blocked, out);
+  n = form::select_planar_in_sector(k, 2, 3, blocked, out);
   ASSERT_EQ(n, 2);
   EXPECT_EQ(out[0], 10);
   EXPECT_EQ(out[1], 13);
+}
+
+TEST(Features, PlanarThresholdOnUnnormalisedSquaredCurvature) {
+  // Rows of a parabola y = a c^2 (score at any column = (2 a sum j^2)^2 = (110 a)^2
+  // for N = 5) next to a flat row 0.1 m above: with a = 0.01 the score is 1.21, above
+  // delta_planar = 1 (no planar feature); with a = 0.005 it is 0.3025 (planar).
+  for (const double a : {0.01, 0.005}) {
+    std::vector<Vector3f> pts;
+    for (int r = 0; r < 2; ++r) {
+      for (int c = 0; c < 40; ++c) {
+        const double x = 0.05 * (c - 20);
+        pts.emplace_back(5.0f, float(x), float(0.1 * r + a * (c - 20) * (c - 20)));
+      }
+    }
+    Config cfg;
+    cfg.num_sectors = 1;
+    cfg.radius = 10.0;
+    const Scan s = grid(2, 40, pts);
+    EXPECT_NEAR(form::planar_score(s, 0, 20, 5), 110.0 * a * 110.0 * a, 1e-6);  // float input
+    const form::Features f = form::extract_features(s, cfg);
+    if (a > 0.009) {
+      EXPECT_TRUE(f.planar_points.empty());
+    } else {
+      EXPECT_FALSE(f.planar_points.empty());
+    }
+  }
 }
 
 TEST(Features, UpstreamPointCountsMatchNotesTable) {
@@ -398,6 +432,7 @@ TEST(Features, PointModesOnRoughRows) {
   }
   const Scan s = grid(2, 1020, pts);
   Config cfg;
+  cfg.upstream_point_selection = true;
   const form::Features up = form::extract_features(s, cfg);
   EXPECT_TRUE(up.planar_points.empty());
   // Sectors 1..4 have 170 contiguous eligible columns: 13 each (notes' table).
@@ -443,7 +478,9 @@ TEST(Features, SingleRowGivesPointFeaturesOnly) {
   one.rows = 1;
   one.points.resize(1024);
   one.valid.resize(1024);
-  const form::Features f = form::extract_features(one, Config{});
+  Config cfg;
+  cfg.upstream_point_selection = true;
+  const form::Features f = form::extract_features(one, cfg);
   EXPECT_TRUE(f.planar_points.empty());
   // Planar selection is skipped, so every sector gets the same as a rough row:
   // sectors 1..4 (170 contiguous columns each) give 13 points as in the notes' table.
