@@ -1,3 +1,4 @@
+find_package(fmt REQUIRED)
 file(GLOB FORM_EVAL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 if(FORM_EVAL_SOURCES)
   add_library(form_eval STATIC ${FORM_EVAL_SOURCES})
@@ -7,6 +8,7 @@ endif()
 add_library(form::eval ALIAS form_eval)
 if(FORM_EVAL_SOURCES)
   target_include_directories(form_eval PUBLIC ${PROJECT_SOURCE_DIR}/cpp)
-  target_link_libraries(form_eval PUBLIC form_core PRIVATE form_warnings)
+  # Metrics take io::Trajectory, so form_io is part of the interface.
+  target_link_libraries(form_eval PUBLIC form_core form_io PRIVATE fmt::fmt form_warnings)
   set_target_properties(form_eval PROPERTIES POSITION_INDEPENDENT_CODE ON)
 endif()
