@@ -69,7 +69,9 @@ class TrajectoryFiles : public ::testing::Test {
   static void expect_same(const Trajectory& a, const Trajectory& b, bool stamps) {
     ASSERT_EQ(a.size(), b.size());
     for (std::size_t k = 0; k < a.size(); ++k) {
-      if (stamps) EXPECT_EQ(a[k].stamp, b[k].stamp) << k;  // exact
+      if (stamps) {
+        EXPECT_EQ(a[k].stamp, b[k].stamp) << k;  // exact
+      }
       EXPECT_EQ(a[k].pose.translation(), b[k].pose.translation()) << k;  // exact
       EXPECT_TRUE(a[k].pose.linear().isApprox(b[k].pose.linear(), 1e-14)) << k;
     }
