@@ -1,6 +1,7 @@
 // Feature extraction on a synthetic organized scan: sensor 2 m above a ground
 // plane inside a 40 x 30 m box of walls, with a vertical cylinder, optional range noise.
 #include <benchmark/benchmark.h>
+#include <tbb/global_control.h>
 
 #include <cmath>
 #include <limits>
@@ -50,6 +51,8 @@ void BM_ExtractFeatures(benchmark::State& state) {
   const int rows = static_cast<int>(state.range(0));
   const int cols = static_cast<int>(state.range(1));
   const double sigma = static_cast<double>(state.range(2)) * 1e-3;  // mm -> m
+  const tbb::global_control threads(tbb::global_control::max_allowed_parallelism,
+                                    static_cast<size_t>(state.range(3)));
   const form::Scan scan = synthetic_scan(rows, cols, sigma);
   const form::Config config;
   size_t planar = 0;
@@ -66,5 +69,12 @@ void BM_ExtractFeatures(benchmark::State& state) {
 
 }  // namespace
 
-// Args: rows, cols, range noise sigma [mm].
-BENCHMARK(BM_ExtractFeatures)->Args({64, 1024, 0})->Args({64, 2048, 0})->Args({64, 2048, 10})->Unit(benchmark::kMillisecond);
+// Args: rows, cols, range noise sigma [mm], threads.
+BENCHMARK(BM_ExtractFeatures)
+    ->ArgNames({"rows", "cols", "noise_mm", "threads"})
+    ->Args({64, 1024, 0, 2})
+    ->Args({64, 2048, 0, 1})
+    ->Args({64, 2048, 0, 2})
+    ->Args({64, 2048, 10, 2})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();

@@ -22,15 +22,27 @@ std::optional<Eigen::Vector3d> normal_from_scatter(const Eigen::Matrix3d& sigma,
 
 namespace {
 
+// Running Eq. (2) sum; only the 6 distinct entries of the symmetric matrix.
 struct Neighbourhood {
   Eigen::Vector3d f;
-  Eigen::Matrix3d sigma = Eigen::Matrix3d::Zero();
+  double xx = 0, xy = 0, xz = 0, yy = 0, yz = 0, zz = 0;
   int count = 0;
 
   void add(const Eigen::Vector3d& p) {
     const Eigen::Vector3d d = p - f;
-    sigma.noalias() += d * d.transpose();
+    xx += d.x() * d.x();
+    xy += d.x() * d.y();
+    xz += d.x() * d.z();
+    yy += d.y() * d.y();
+    yz += d.y() * d.z();
+    zz += d.z() * d.z();
     ++count;
+  }
+
+  Eigen::Matrix3d sigma() const {
+    Eigen::Matrix3d s;
+    s << xx, xy, xz, xy, yy, yz, xz, yz, zz;
+    return s;
   }
 };
 
@@ -39,16 +51,19 @@ struct Neighbourhood {
 void add_row_neighbours(const Scan& scan, std::span<const std::uint8_t> usable, int row, int col,
                         const Eigen::Vector3d& centre, const Config& config, Neighbourhood& hood) {
   const double r2 = config.radius * config.radius;
-  for (const int dir : {1, -1}) {
-    for (int j = 1; j <= config.neighbor_points; ++j) {
-      const int c = col + dir * j;
-      if (c < 0 || c >= scan.cols) break;
-      const int idx = scan.index(row, c);
-      if (!usable[static_cast<size_t>(idx)]) break;
-      const Eigen::Vector3d p = scan.points[static_cast<size_t>(idx)].cast<double>();
-      if ((p - centre).squaredNorm() >= r2) break;
-      hood.add(p);
-    }
+  const size_t base = static_cast<size_t>(scan.index(row, 0));
+  const Eigen::Vector3f* points = scan.points.data() + base;
+  const std::uint8_t* ok = usable.data() + base;
+  const int n = config.neighbor_points;
+  for (int c = col + 1; c <= std::min(col + n, scan.cols - 1) && ok[c]; ++c) {
+    const Eigen::Vector3d p = points[c].cast<double>();
+    if ((p - centre).squaredNorm() >= r2) break;
+    hood.add(p);
+  }
+  for (int c = col - 1; c >= std::max(col - n, 0) && ok[c]; --c) {
+    const Eigen::Vector3d p = points[c].cast<double>();
+    if ((p - centre).squaredNorm() >= r2) break;
+    hood.add(p);
   }
 }
 
@@ -97,7 +112,7 @@ std::optional<Eigen::Vector3d> estimate_normal(const Scan& scan, std::span<const
     add_row_neighbours(scan, usable, r, qc, q, config, hood);
   }
   if (!adjacent) return std::nullopt;
-  return normal_from_scatter(hood.sigma, hood.count, config.min_points, hood.f);
+  return normal_from_scatter(hood.sigma(), hood.count, config.min_points, hood.f);
 }
 
 }  // namespace form

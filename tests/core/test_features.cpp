@@ -288,6 +288,24 @@ TEST(Features, NormalFromScatterPlaneAndLine) {
     line += d * d.transpose();
   }
   EXPECT_FALSE(form::normal_from_scatter(line, 10, 5, f).has_value());
+  // Isotropic blob (points on the three axes): l0 = l1 = l2, no dominant normal axis.
+  Eigen::Matrix3d blob = Eigen::Matrix3d::Zero();
+  for (int axis = 0; axis < 3; ++axis) {
+    for (const double s : {-0.2, 0.2}) {
+      const Vector3d d = s * Vector3d::Unit(axis);
+      blob += d * d.transpose();
+    }
+  }
+  EXPECT_FALSE(form::normal_from_scatter(blob, 6, 5, f).has_value());
+  // A flattened blob (z spread half of x and y): l1 = 4 l0 exactly is still rejected,
+  // z spread 0.45 (l1 / l0 = 4.94) passes and gives the z axis.
+  Eigen::Matrix3d flat = Eigen::Matrix3d::Zero();
+  flat.diagonal() << 1.0, 1.0, 0.25;
+  EXPECT_FALSE(form::normal_from_scatter(flat, 6, 5, f).has_value());
+  flat(2, 2) = 0.45 * 0.45;
+  const auto nz = form::normal_from_scatter(flat, 6, 5, f);
+  ASSERT_TRUE(nz.has_value());
+  EXPECT_NEAR(std::abs(nz->z()), 1.0, 1e-12);
 }
 
 TEST(Features, LineLikeScanNeighbourhoodRejected) {
