@@ -1,0 +1,60 @@
+#pragma once
+// Azimuth helpers shared by scan organization and ring recovery.
+#include <Eigen/Core>
+#include <cmath>
+#include <vector>
+
+namespace form::io {
+
+inline constexpr double kPi = 3.14159265358979323846;
+inline constexpr double kTwoPi = 2.0 * kPi;
+
+// A real return: finite and farther than 1 mm (readers store dropped returns as zeros).
+inline bool usable_point(const Eigen::Vector3f& p) { return p.allFinite() && p.squaredNorm() > 1e-6f; }
+
+// atan2(y, x) in (-pi, pi].
+inline double azimuth(const Eigen::Vector3f& p) { return std::atan2(static_cast<double>(p.y()), static_cast<double>(p.x())); }
+
+inline double wrap_pi(double a) {
+  a = std::fmod(a + kPi, kTwoPi);
+  if (a < 0) a += kTwoPi;
+  return a - kPi;
+}
+inline double wrap_two_pi(double a) {
+  a = std::fmod(a, kTwoPi);
+  if (a < 0) a += kTwoPi;
+  return a >= kTwoPi ? 0.0 : a;
+}
+
+// Where a sweep starts and which way it turns (+1 counter-clockwise seen from above, -1 clockwise).
+struct Spin {
+  double start = 0.0;
+  double direction = 1.0;
+  // Angle travelled from the sweep start to azimuth `az`, in [0, 2pi).
+  double relative(double az) const { return wrap_two_pi(direction * (az - start)); }
+};
+
+// Spin direction voted by the small azimuth steps between consecutive points of each sequence
+// (steps above 10 degrees are scanline jumps, not progression); counter-clockwise on a tie.
+inline double spin_direction(const std::vector<Eigen::Vector3f>& xyz, const std::vector<std::vector<size_t>>& sequences) {
+  long votes = 0;
+  const double max_step = 10.0 * kPi / 180.0;
+  for (const auto& seq : sequences) {
+    for (size_t k = 1; k < seq.size(); ++k) {
+      const double d = wrap_pi(azimuth(xyz[seq[k]]) - azimuth(xyz[seq[k - 1]]));
+      if (d != 0.0 && std::abs(d) < max_step) votes += d > 0 ? 1 : -1;
+    }
+  }
+  return votes >= 0 ? 1.0 : -1.0;
+}
+
+// Spin of one storage-order sequence: starts at its first point.
+inline Spin spin_from_sequence(const std::vector<Eigen::Vector3f>& xyz, const std::vector<size_t>& order) {
+  Spin spin;
+  if (order.empty()) return spin;
+  spin.direction = spin_direction(xyz, {order});
+  spin.start = azimuth(xyz[order.front()]);
+  return spin;
+}
+
+}  // namespace form::io

@@ -1,0 +1,92 @@
+#include "form_io/file_sequence_source.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "form/error.hpp"
+
+namespace form::io {
+namespace {
+
+// Median spacing of the stamps, as a rate; 0 when unknown.
+double rate_from_stamps(const std::vector<double>& stamps) {
+  std::vector<double> d;
+  for (size_t i = 1; i < stamps.size(); ++i) {
+    if (stamps[i] > stamps[i - 1]) d.push_back(stamps[i] - stamps[i - 1]);
+  }
+  if (d.empty()) return 0.0;
+  std::nth_element(d.begin(), d.begin() + static_cast<long>(d.size() / 2), d.end());
+  return 1.0 / d[d.size() / 2];
+}
+
+class FileSequenceSource : public ScanSource {
+ public:
+  FileSequenceSource(FileSequence sequence, const SourceOptions& options) : seq_(std::move(sequence)) {
+    if (seq_.files.empty()) throw form::Error(seq_.root + ": no scan files found");
+    if (!seq_.stamps.empty() && seq_.stamps.size() != seq_.files.size()) {
+      throw form::Error(seq_.root + ": times file has " + std::to_string(seq_.stamps.size()) + " stamps for " +
+                        std::to_string(seq_.files.size()) + " scans");
+    }
+    if (seq_.poses.size() > seq_.files.size()) {
+      throw form::Error(seq_.root + ": poses file has " + std::to_string(seq_.poses.size()) + " poses for " +
+                        std::to_string(seq_.files.size()) + " scans");
+    }
+    rate_ = options.rate_hz > 0 ? options.rate_hz : rate_from_stamps(seq_.stamps);
+    if (!(rate_ > 0)) rate_ = 10.0;
+    organize_ = organize_options(options, rate_);
+    first_ = read(0);
+  }
+
+  std::optional<Frame> next() override {
+    if (next_ >= seq_.files.size()) return std::nullopt;
+    if (next_ == 0 && first_) {
+      ++next_;
+      Frame f = std::move(*first_);
+      first_.reset();
+      return f;
+    }
+    return read(next_++);
+  }
+
+  std::string description() const override {
+    std::string s = seq_.kind + " " + seq_.root + " (" + std::to_string(seq_.files.size()) + " scans";
+    if (first_) s += ", " + std::to_string(first_->scan.rows) + " x " + std::to_string(first_->scan.cols);
+    if (!seq_.stamps.empty()) s += ", stamps from times.txt";
+    if (!seq_.poses.empty()) s += ", " + std::to_string(seq_.poses.size()) + " reference poses";
+    return s + ")";
+  }
+
+  std::optional<size_t> size_hint() const override { return seq_.files.size(); }
+
+  std::optional<std::vector<std::pair<double, form::Pose>>> ground_truth() const override {
+    if (seq_.poses.empty()) return std::nullopt;
+    std::vector<std::pair<double, form::Pose>> gt;
+    for (size_t i = 0; i < seq_.poses.size(); ++i) {
+      gt.emplace_back(seq_.stamps.empty() ? static_cast<double>(i) / rate_ : seq_.stamps[i], seq_.poses[i]);
+    }
+    return gt;
+  }
+
+ private:
+  Frame read(size_t i) {
+    RawCloud cloud = seq_.read(seq_.files[i]);
+    const bool absolute_times = !cloud.time.empty() && std::isfinite(cloud.time.front()) && cloud.time.front() > 1e5;
+    if (!seq_.stamps.empty()) cloud.stamp = seq_.stamps[i];
+    else if (!absolute_times) cloud.stamp = static_cast<double>(i) / rate_;
+    return make_frame(std::move(cloud), organize_, static_cast<int>(i));
+  }
+
+  FileSequence seq_;
+  double rate_ = 10.0;
+  OrganizeOptions organize_;
+  std::optional<Frame> first_;
+  size_t next_ = 0;
+};
+
+}  // namespace
+
+std::unique_ptr<ScanSource> make_file_sequence_source(FileSequence sequence, const SourceOptions& options) {
+  return std::make_unique<FileSequenceSource>(std::move(sequence), options);
+}
+
+}  // namespace form::io

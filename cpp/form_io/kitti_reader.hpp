@@ -1,0 +1,31 @@
+#pragma once
+// KITTI velodyne scans: NNNNNN.bin files of float32 (x, y, z, intensity) records, valid points
+// only, stored scanline after scanline from the top laser (scanlines are recovered by
+// organize() from the azimuth wraps). Optional times.txt (one sweep-start stamp per scan) and
+// poses.txt (KITTI 3x4 row-major poses, one per scan).
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "form/lie.hpp"
+#include "form_io/raw_cloud.hpp"
+
+namespace form::io {
+
+// One .bin file. Throws form::Error naming the file (unreadable, size not a multiple of 16 bytes).
+RawCloud read_kitti_bin(const std::string& path);
+
+// A KITTI poses file: 12 numbers a line. Throws form::Error naming the file and line.
+std::vector<form::Pose> read_kitti_poses(const std::string& path);
+
+// Where a KITTI scan folder keeps its parts: `path` may be the sequence folder (with velodyne/)
+// or the velodyne/ folder itself; times.txt and poses.txt are looked up beside the .bin files
+// and one level up. Missing parts are empty strings.
+struct KittiLayout {
+  std::string scans;  // folder with the .bin files
+  std::string times;
+  std::string poses;
+};
+KittiLayout find_kitti_layout(const std::string& path);
+
+}  // namespace form::io

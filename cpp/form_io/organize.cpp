@@ -1,0 +1,243 @@
+// Scan organization: RawCloud -> rows x cols grid (rules in organize.hpp).
+#include "form_io/organize.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include "form/error.hpp"
+#include "form_io/azimuth.hpp"
+
+namespace form::io {
+namespace {
+
+[[noreturn]] void fail(const RawCloud& cloud, const std::string& problem) {
+  throw form::Error((cloud.origin.empty() ? std::string("point cloud") : cloud.origin) + ": " + problem);
+}
+
+double mean_elevation(const RawCloud& cloud, const std::vector<size_t>& indices) {
+  double sum = 0.0;
+  int n = 0;
+  for (size_t i : indices) {
+    const Eigen::Vector3f& p = cloud.xyz[i];
+    if (!usable_point(p)) continue;
+    sum += std::atan2(static_cast<double>(p.z()), std::hypot(static_cast<double>(p.x()), p.y()));
+    ++n;
+  }
+  return n > 0 ? sum / n : 0.0;
+}
+
+// Recovered rings are plausible when the storage order really walks around each ring: most
+// steps move forward by a small angle.
+bool wraps_look_like_rings(const RawCloud& cloud, const std::vector<int>& ring) {
+  std::vector<size_t> order;
+  for (size_t i = 0; i < ring.size(); ++i) {
+    if (ring[i] >= 0) order.push_back(i);
+  }
+  if (order.size() < 2 || ring[order.back()] < 1) return false;
+  const double direction = spin_direction(cloud.xyz, {order});
+  size_t forward = 0, steps = 0;
+  for (size_t k = 1; k < order.size(); ++k) {
+    if (ring[order[k]] != ring[order[k - 1]]) continue;
+    const double d = direction * wrap_pi(azimuth(cloud.xyz[order[k]]) - azimuth(cloud.xyz[order[k - 1]]));
+    ++steps;
+    forward += (d >= 0.0 && d < 10.0 * kPi / 180.0) ? 1 : 0;
+  }
+  return steps > 0 && forward >= 0.8 * static_cast<double>(steps);
+}
+
+}  // namespace
+
+void normalize_times(RawCloud& cloud) {
+  if (cloud.time.empty()) return;
+  double first = std::numeric_limits<double>::quiet_NaN();
+  for (double t : cloud.time) {
+    if (std::isfinite(t)) {
+      first = t;
+      break;
+    }
+  }
+  if (!std::isfinite(first)) return;
+  if (first > 1e5) {  // absolute stamps: make them relative to the cloud stamp (or the earliest)
+    double earliest = std::numeric_limits<double>::infinity();
+    for (double t : cloud.time) {
+      if (std::isfinite(t)) earliest = std::min(earliest, t);
+    }
+    if (cloud.stamp <= 0.0) cloud.stamp = earliest;
+    for (double& t : cloud.time) t -= cloud.stamp;
+  }
+  double earliest = std::numeric_limits<double>::infinity();
+  for (double t : cloud.time) {
+    if (std::isfinite(t)) earliest = std::min(earliest, t);
+  }
+  if (earliest < -2e-6) {  // stamped at the sweep end (or middle): move the stamp to the start
+    cloud.stamp += earliest;
+    for (double& t : cloud.time) t -= earliest;
+  }
+}
+
+form::Scan organize(const RawCloud& cloud, const OrganizeOptions& options) {
+  const size_t n = cloud.xyz.size();
+  if (n == 0) fail(cloud, "empty point cloud");
+  if (!cloud.ring.empty() && cloud.ring.size() != n) fail(cloud, "ring field has " + std::to_string(cloud.ring.size()) + " values for " + std::to_string(n) + " points");
+  if (!cloud.column.empty() && cloud.column.size() != n) fail(cloud, "column field has " + std::to_string(cloud.column.size()) + " values for " + std::to_string(n) + " points");
+  if (!cloud.time.empty() && cloud.time.size() != n) fail(cloud, "time field has " + std::to_string(cloud.time.size()) + " values for " + std::to_string(n) + " points");
+  if (options.rows < 0 || options.cols < 0) fail(cloud, "negative rows or cols option");
+
+  // Points the grid will hold: real returns within the range limits.
+  std::vector<std::uint8_t> keep(n, 0);
+  const double min_r2 = options.min_range * options.min_range;
+  const double max_r2 = options.max_range > 0 ? options.max_range * options.max_range : std::numeric_limits<double>::infinity();
+  for (size_t i = 0; i < n; ++i) {
+    const Eigen::Vector3f& p = cloud.xyz[i];
+    const double r2 = p.cast<double>().squaredNorm();
+    keep[i] = usable_point(p) && r2 >= min_r2 && r2 <= max_r2 && (cloud.time.empty() || std::isfinite(cloud.time[i]));
+  }
+
+  // ---- rows
+  const bool organized_buffer = cloud.ring.empty() && cloud.rows > 0 && cloud.cols > 0 &&
+                                n == static_cast<size_t>(cloud.rows) * static_cast<size_t>(cloud.cols);
+  std::vector<int> row(n, -1);
+  int rows = options.rows > 0 ? options.rows : cloud.rows;
+  if (!cloud.ring.empty()) {
+    int max_ring = -1;
+    for (int r : cloud.ring) {
+      if (r < 0) fail(cloud, "negative ring " + std::to_string(r));
+      max_ring = std::max(max_ring, r);
+    }
+    if (rows <= 0) rows = max_ring + 1;
+    if (max_ring >= rows) fail(cloud, "ring " + std::to_string(max_ring) + " out of range for " + std::to_string(rows) + " rows");
+    // Row 0 is the top scanline: flip drivers that number rings from the bottom.
+    int lowest = max_ring, highest = 0;
+    std::vector<size_t> first_ring, last_ring;
+    for (size_t i = 0; i < n; ++i) {
+      if (keep[i]) {
+        lowest = std::min(lowest, cloud.ring[i]);
+        highest = std::max(highest, cloud.ring[i]);
+      }
+    }
+    for (size_t i = 0; i < n; ++i) {
+      if (cloud.ring[i] == lowest) first_ring.push_back(i);
+      if (cloud.ring[i] == highest) last_ring.push_back(i);
+    }
+    const bool flip = highest > lowest && mean_elevation(cloud, first_ring) < mean_elevation(cloud, last_ring);
+    for (size_t i = 0; i < n; ++i) row[i] = flip ? rows - 1 - cloud.ring[i] : cloud.ring[i];
+  } else if (organized_buffer) {
+    if (options.rows > 0 && options.rows != cloud.rows) {
+      fail(cloud, "rows option " + std::to_string(options.rows) + " differs from the organized cloud's " + std::to_string(cloud.rows));
+    }
+    for (size_t i = 0; i < n; ++i) row[i] = static_cast<int>(i / static_cast<size_t>(cloud.cols));
+    rows = cloud.rows;
+  } else {
+    row = rings_from_azimuth_wraps(cloud.xyz);
+    int found = 1 + *std::max_element(row.begin(), row.end());
+    if (!wraps_look_like_rings(cloud, row) || (rows > 0 && found > rows)) {
+      row = rings_from_elevation(cloud.xyz, rows);
+      found = 1 + *std::max_element(row.begin(), row.end());
+    }
+    if (found <= 0) fail(cloud, "no valid point");
+    if (rows <= 0) rows = found;
+  }
+  if (rows > 4096) fail(cloud, "implausible number of rows " + std::to_string(rows));
+
+  // ---- columns
+  std::vector<int> col(n, -1);
+  int cols = options.cols > 0 ? options.cols : cloud.cols;
+  bool need_azimuth = true;
+  if (!cloud.column.empty() && (options.cols <= 0 || options.cols == cloud.cols)) {
+    int max_col = -1;
+    for (int c : cloud.column) {
+      if (c < 0) fail(cloud, "negative column " + std::to_string(c));
+      max_col = std::max(max_col, c);
+    }
+    if (cols <= 0) cols = max_col + 1;
+    if (max_col >= cols) fail(cloud, "column " + std::to_string(max_col) + " out of range for " + std::to_string(cols) + " columns");
+    col = cloud.column;
+    need_azimuth = false;
+  } else if (organized_buffer && (options.cols <= 0 || options.cols == cloud.cols)) {
+    for (size_t i = 0; i < n; ++i) col[i] = static_cast<int>(i % static_cast<size_t>(cloud.cols));
+    cols = cloud.cols;
+    need_azimuth = false;
+  } else if (!cloud.ring.empty() && n % static_cast<size_t>(rows) == 0) {
+    // All points present (dropped returns kept as zeros): the rank within a ring is the column,
+    // whatever the ring interleaving (row-major, column-major, firing order).
+    const int per_ring = static_cast<int>(n / static_cast<size_t>(rows));
+    std::vector<int> count(static_cast<size_t>(rows), 0);
+    for (size_t i = 0; i < n; ++i) ++count[static_cast<size_t>(row[i])];
+    const bool uniform = std::all_of(count.begin(), count.end(), [&](int c) { return c == per_ring; });
+    if (uniform && (cols <= 0 || cols == per_ring)) {
+      std::fill(count.begin(), count.end(), 0);
+      for (size_t i = 0; i < n; ++i) col[i] = count[static_cast<size_t>(row[i])]++;
+      cols = per_ring;
+      need_azimuth = false;
+    }
+  }
+
+  // Per-ring storage sequences of kept points: they vote the spin direction.
+  std::vector<std::vector<size_t>> per_row(static_cast<size_t>(rows));
+  for (size_t i = 0; i < n; ++i) {
+    if (keep[i] && row[i] >= 0) per_row[static_cast<size_t>(row[i])].push_back(i);
+  }
+  Spin spin;
+  const bool need_spin = need_azimuth || cloud.time.empty();
+  if (need_spin) {
+    spin.direction = spin_direction(cloud.xyz, per_row);
+    // The sweep starts at the earliest point when times are known, else at the first one stored.
+    size_t first = n;
+    for (size_t i = 0; i < n && first == n; ++i) {
+      if (keep[i]) first = i;
+    }
+    if (!cloud.time.empty()) {
+      for (size_t i = 0; i < n; ++i) {
+        if (keep[i] && first < n && cloud.time[i] < cloud.time[first]) first = i;
+      }
+    }
+    if (first < n) spin.start = azimuth(cloud.xyz[first]);
+  }
+  if (need_azimuth) {
+    if (cols <= 0) {
+      std::vector<double> sizes;
+      for (const auto& r : per_row) {
+        if (!r.empty()) sizes.push_back(static_cast<double>(r.size()));
+      }
+      if (sizes.empty()) fail(cloud, "no valid point");
+      std::nth_element(sizes.begin(), sizes.begin() + static_cast<long>(sizes.size() / 2), sizes.end());
+      cols = infer_columns(sizes[sizes.size() / 2]);
+    }
+    // The first point sits in the middle of column 0, so points spaced one column apart never
+    // straddle a bin edge.
+    Spin bins = spin;
+    bins.start -= spin.direction * kPi / cols;
+    for (size_t i = 0; i < n; ++i) {
+      if (!keep[i]) continue;
+      const double a = bins.relative(azimuth(cloud.xyz[i]));
+      col[i] = std::min(cols - 1, static_cast<int>(a / kTwoPi * cols));
+    }
+  }
+  if (cols > 65536) fail(cloud, "implausible number of columns " + std::to_string(cols));
+
+  // ---- scatter; a cell hit twice keeps the closest point
+  const size_t cells = static_cast<size_t>(rows) * static_cast<size_t>(cols);
+  std::vector<Eigen::Vector3f> points(cells, Eigen::Vector3f::Zero());
+  std::vector<float> times(cells, 0.0f);
+  std::vector<float> best(cells, std::numeric_limits<float>::infinity());
+  const double period = 1.0 / (options.rate_hz > 0 ? options.rate_hz : 10.0);
+  for (size_t i = 0; i < n; ++i) {
+    if (!keep[i] || row[i] < 0 || col[i] < 0) continue;
+    const size_t cell = static_cast<size_t>(row[i]) * static_cast<size_t>(cols) + static_cast<size_t>(col[i]);
+    const float r2 = cloud.xyz[i].squaredNorm();
+    if (r2 >= best[cell]) continue;
+    best[cell] = r2;
+    points[cell] = cloud.xyz[i];
+    times[cell] = cloud.time.empty() ? static_cast<float>(spin.relative(azimuth(cloud.xyz[i])) / kTwoPi * period)
+                                     : static_cast<float>(cloud.time[i]);
+  }
+  try {
+    return form::make_scan(rows, cols, std::move(points), std::move(times));
+  } catch (const form::Error& e) {
+    fail(cloud, e.what());
+  }
+}
+
+}  // namespace form::io
