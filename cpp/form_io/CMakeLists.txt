@@ -10,3 +10,22 @@ if(FORM_IO_SOURCES)
   target_link_libraries(form_io PUBLIC form_core PRIVATE form_warnings)
   set_target_properties(form_io PROPERTIES POSITION_INDEPENDENT_CODE ON)
 endif()
+
+# Bag readers (ROS 1 bz2/lz4 chunks, ROS 2 sqlite3 + metadata.yaml, MCAP lz4/zstd chunks).
+if(FORM_IO_SOURCES)
+  find_package(PkgConfig REQUIRED)
+  find_package(BZip2 REQUIRED)
+  find_package(SQLite3 REQUIRED)
+  find_package(yaml-cpp REQUIRED)
+  pkg_check_modules(FORM_LZ4 REQUIRED IMPORTED_TARGET liblz4)
+  pkg_check_modules(FORM_ZSTD REQUIRED IMPORTED_TARGET libzstd)
+  target_link_libraries(form_io PRIVATE BZip2::BZip2 SQLite::SQLite3 yaml-cpp PkgConfig::FORM_LZ4 PkgConfig::FORM_ZSTD)
+endif()
+
+# Sensor captures (libpcap) and Ouster metadata JSON (nlohmann-json).
+if(FORM_IO_SOURCES)
+  find_package(PkgConfig REQUIRED)
+  pkg_check_modules(FORM_PCAP REQUIRED IMPORTED_TARGET libpcap)
+  find_package(nlohmann_json 3 REQUIRED)
+  target_link_libraries(form_io PRIVATE PkgConfig::FORM_PCAP nlohmann_json::nlohmann_json)
+endif()
