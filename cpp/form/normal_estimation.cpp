@@ -8,8 +8,8 @@ namespace form {
 std::optional<Eigen::Vector3d> normal_from_scatter(const Eigen::Matrix3d& sigma, int count, int min_points,
                                                    const Eigen::Vector3d& f) {
   if (count < min_points || !sigma.allFinite()) return std::nullopt;
-  // Closed-form 3x3 solver: several times faster than the iterative one, and its
-  // absolute eigenvalue error (~1e-15 l2) is far below the thresholds used here.
+  // Closed-form 3x3 solve (faster than the iterative one). Its eigenvalue error is
+  // tiny relative to l2, far below the ratios tested next.
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver;
   solver.computeDirect(sigma);
   if (solver.info() != Eigen::Success) return std::nullopt;
