@@ -72,7 +72,7 @@ Ros1Bag::Ros1Bag(const std::string& path) : file_(path) { index_file(); }
 
 void Ros1Bag::index_file() {
   const std::string& path = file_.path();
-  std::vector<std::uint8_t> buf;
+  std::vector<std::uint8_t> buf, body;  // header bytes stay alive while `body` is read
   if (file_.size() < kMagicLen) throw Error(path + ": not a ROS 1 bag (file too short for the '#ROSBAG V2.0' line)");
   file_.read_at(0, kMagicLen, buf, "magic");
   if (std::memcmp(buf.data(), kMagic, kMagicLen) != 0) {
@@ -81,6 +81,7 @@ void Ros1Bag::index_file() {
   }
   std::uint64_t pos = kMagicLen, order = 0;
   std::uint64_t index_pos = 0;
+  std::uint32_t chunk_count = 0, chunk_infos = 0;
   bool seen_header = false;
   while (pos < file_.size()) {
     const std::string where = at(path, pos);
@@ -100,6 +101,7 @@ void Ros1Bag::index_file() {
     switch (static_cast<std::uint8_t>(op[0])) {
       case kBagHeader:
         index_pos = h.number<std::uint64_t>("index_pos");
+        chunk_count = h.number<std::uint32_t>("chunk_count");
         seen_header = true;
         break;
       case kChunk: {
@@ -117,9 +119,9 @@ void Ros1Bag::index_file() {
         const std::uint32_t count = h.number<std::uint32_t>("count");
         if (std::uint64_t{count} * 12 != data_len) throw Error(where + ": index count " + std::to_string(count) + " does not match its data");
         if (chunks_.empty()) throw Error(where + ": index record before any chunk");
-        file_.read_at(data_pos, data_len, buf, "index data");
+        file_.read_at(data_pos, data_len, body, "index data");
         for (std::uint32_t i = 0; i < count; ++i) {
-          const std::uint8_t* e = buf.data() + 12 * i;
+          const std::uint8_t* e = body.data() + 12 * i;
           Entry en;
           en.time_ns = load_value<std::uint32_t>(e, false) * 1000000000ull + load_value<std::uint32_t>(e + 4, false);
           en.offset = load_value<std::uint32_t>(e + 8, false);
@@ -133,8 +135,8 @@ void Ros1Bag::index_file() {
       }
       case kConnection: {
         const std::uint32_t conn = h.number<std::uint32_t>("conn");
-        file_.read_at(data_pos, data_len, buf, "connection data");
-        const Fields d = parse_fields(buf.data(), data_len, where);
+        file_.read_at(data_pos, data_len, body, "connection data");
+        const Fields d = parse_fields(body.data(), data_len, where);
         connections_[conn] = Connection{std::string(h.get("topic")), std::string(d.get("type"))};
         break;
       }
@@ -147,7 +149,7 @@ void Ros1Bag::index_file() {
         entries_.push_back(en);
         break;
       }
-      case kChunkInfo: break;
+      case kChunkInfo: ++chunk_infos; break;
       default: throw Error(where + ": unknown record op " + std::to_string(static_cast<int>(op[0])));
     }
     pos = data_pos + data_len;
@@ -156,6 +158,11 @@ void Ros1Bag::index_file() {
   if (index_pos > file_.size()) {
     throw Error(path + ": truncated: bag header points at index offset " + std::to_string(index_pos) +
                 " beyond the file size " + std::to_string(file_.size()));
+  }
+  // An indexed bag ends with one chunk-info record per chunk; fewer means a cut file.
+  if (index_pos != 0 && (chunks_.size() != chunk_count || chunk_infos != chunk_count)) {
+    throw Error(path + ": truncated or inconsistent: bag header promises " + std::to_string(chunk_count) + " chunks, found " +
+                std::to_string(chunks_.size()) + " chunks and " + std::to_string(chunk_infos) + " chunk-info records");
   }
   // Chunks without index records (unindexed bag): find their messages by decompressing.
   for (std::size_t i = 0; i < chunks_.size(); ++i) {
