@@ -75,6 +75,25 @@ TEST(Match, LeadingPosesAreTrimmedToTheNearestCommonStart) {
   EXPECT_EQ(a.est_stamps, (std::vector<double>{0.25, 1.25, 2.25}));
 }
 
+TEST(Match, StampOffsetBelowHalfAPeriodIsAbsorbed) {
+  // GT at 10 Hz; the same poses stamped 0.04 s late still pair index to index (evalio
+  // has no time gate), 0.06 s late they pair with the next GT pose.
+  const Trajectory gt = line_at(range(100.0, 0.1, 20));
+  Trajectory late = gt;
+  for (auto& p : late) p.stamp += 0.04;
+  const auto a = form::eval::match_and_align(gt, late);
+  ASSERT_EQ(a.size(), 20u);
+  for (std::size_t k = 0; k < a.size(); ++k) EXPECT_TRUE(a.est[k].isApprox(a.gt[k], 1e-12)) << k;
+  EXPECT_NEAR(a.max_abs_dt, 0.04, 1e-9);
+
+  for (auto& p : late) p.stamp += 0.02;  // now 0.06 s late
+  const auto b = form::eval::match_and_align(gt, late);
+  // est_0 (at 100.06) is nearest gt_1: gt_0 is trimmed, and est_k pairs with gt_{k+1}.
+  ASSERT_EQ(b.size(), 19u);
+  EXPECT_NEAR(b.stamps.front(), 100.1, 1e-9);
+  EXPECT_NEAR(b.est_stamps.front(), 100.06, 1e-9);
+}
+
 TEST(Match, FirstPosesAreMadeEqual) {
   Trajectory gt, est;
   const Pose offset = pose_at(10, -4, 2, 1.2);
