@@ -42,7 +42,7 @@ void check_packet(const std::string& path, const UdpPacket& p) {
     if (blk[0] != 0xff || (blk[1] != 0xee && blk[1] != 0xdd)) {
       throw form::Error(packet_name(path, p) + ": block " + std::to_string(b) + " has no 0xFFEE/0xFFDD flag: corrupt Velodyne packet");
     }
-    if (le16(blk + 2) >= 36000) {
+    if (le16(blk + 2) > 36000) {  // 36000 (= 360.00 deg) does occur
       throw form::Error(packet_name(path, p) + ": block " + std::to_string(b) + " azimuth " + std::to_string(le16(blk + 2)) + " out of range");
     }
   }
@@ -150,10 +150,10 @@ class VelodynePcapSource : public ScanSource {
         const bool last_block = b % 2 == 0;  // even blocks hold the last return, odd the strongest
         if (last_block != options_.last_return) continue;
       }
-      const double az = le16(blk + 2) / 100.0;
+      const double az = std::fmod(le16(blk + 2) / 100.0, 360.0);
       // Azimuth advance to the next firing; the last firings reuse the previous advance.
       const int nb = b + group < 12 ? b + group : b - group;
-      double delta = (le16(data + 100 * nb + 2) / 100.0 - az) * (nb > b ? 1.0 : -1.0);
+      double delta = (std::fmod(le16(data + 100 * nb + 2) / 100.0, 360.0) - az) * (nb > b ? 1.0 : -1.0);
       if (delta < 0) delta += 360.0;
       if (delta > 5.0) delta = 0.0;  // a gap in the data, not rotation
       const double block_us = ts + (b / group) * beams_.block_us;
