@@ -1,0 +1,136 @@
+#include "form_io/config_yaml.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <fstream>
+#include <iomanip>
+#include <sstream>
+#include <variant>
+#include <vector>
+
+#include "form/error.hpp"
+
+namespace form::io {
+namespace {
+
+using Field = std::variant<int form::Config::*, double form::Config::*, bool form::Config::*>;
+
+struct Param {
+  const char* name;
+  Field field;
+  const char* help;
+};
+
+// The single list of parameters: YAML keys, their fields and their documentation.
+const std::vector<Param>& params() {
+  static const std::vector<Param> kParams = {
+      {"neighbor_points", &Config::neighbor_points, "N_neighbor: curvature half-window and feature spacing (columns)"},
+      {"num_sectors", &Config::num_sectors, "N_sectors: sectors per scanline for feature spreading"},
+      {"planar_threshold", &Config::planar_threshold, "delta_planar: max (N_neighbor*curvature)^2 of a planar feature [m^2]"},
+      {"planar_feats_per_sector", &Config::planar_feats_per_sector, "N_planar: planar features per sector"},
+      {"point_feats_per_sector", &Config::point_feats_per_sector, "N_point: point features per sector (0 = planar only)"},
+      {"radius", &Config::radius, "delta_radius: neighbourhood radius for normals [m]"},
+      {"min_points", &Config::min_points, "minimum neighbourhood size for a normal"},
+      {"upstream_point_selection", &Config::upstream_point_selection, "take point features as the authors' code does (more than N_point)"},
+      {"normal_search_columns", &Config::normal_search_columns, "half-width of the adjacent-scanline search for normals (<= 0: whole row)"},
+      {"min_range", &Config::min_range, "returns closer than this are ignored [m]"},
+      {"max_range", &Config::max_range, "returns farther than this are ignored [m]"},
+      {"max_dist_matching", &Config::max_dist_matching, "delta_match: maximum match distance, also the map voxel size [m]"},
+      {"new_pose_threshold", &Config::new_pose_threshold, "delta_icp: stop ICP when the new pose moves less than this"},
+      {"max_num_rematches", &Config::max_num_rematches, "N_icp: maximum ICP (rematch) iterations per scan"},
+      {"disable_smoothing", &Config::disable_smoothing, "ablation: estimate only the newest pose (filtering)"},
+      {"feature_sigma", &Config::feature_sigma, "standard deviation of the feature residuals [m]"},
+      {"first_pose_sigma", &Config::first_pose_sigma, "standard deviation of the prior on the first pose"},
+      {"max_lm_iterations", &Config::max_lm_iterations, "Levenberg-Marquardt iterations per solve"},
+      {"max_num_keyscans", &Config::max_num_keyscans, "N_key: maximum keyscans in the window"},
+      {"max_num_recent_scans", &Config::max_num_recent_scans, "N_recent: recent scans in the window"},
+      {"max_steps_unused_keyscan", &Config::max_steps_unused_keyscan, "N_marg: steps a keyscan may go unmatched before it is marginalized"},
+      {"keyscan_match_ratio", &Config::keyscan_match_ratio, "delta_key: keyscan criterion threshold (Eq. 5)"},
+      {"min_dist_map", &Config::min_dist_map, "delta_map: keypoints farther than this from the map join it [m]"},
+      {"num_threads", &Config::num_threads, "worker threads (0 = all cores)"},
+  };
+  return kParams;
+}
+
+std::string format_value(const form::Config& c, const Field& f) {
+  std::ostringstream os;
+  std::visit(
+      [&](auto member) {
+        using T = std::decay_t<decltype(c.*member)>;
+        if constexpr (std::is_same_v<T, bool>) os << (c.*member ? "true" : "false");
+        else if constexpr (std::is_same_v<T, double>) os << std::setprecision(10) << c.*member;
+        else os << c.*member;
+      },
+      f);
+  std::string s = os.str();
+  // Keep doubles recognisable as such (1 -> 1.0) so the file documents the type.
+  if (std::holds_alternative<double form::Config::*>(f) && s.find_first_of(".eE") == std::string::npos) s += ".0";
+  return s;
+}
+
+}  // namespace
+
+std::string config_to_yaml(const form::Config& config) {
+  std::ostringstream os;
+  os << "# form configuration (parameter names follow evalio's FORM pipeline)\n";
+  for (const Param& p : params()) {
+    os << "# " << p.help << "\n" << p.name << ": " << format_value(config, p.field) << "\n";
+  }
+  return os.str();
+}
+
+form::Config config_from_yaml(const std::string& text, const std::string& origin, const form::Config& base) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw Error(origin + ": not valid YAML: " + e.msg + " (line " + std::to_string(e.mark.line + 1) + ")");
+  }
+  form::Config c = base;
+  if (root.IsNull()) return c;
+  if (!root.IsMap()) throw Error(origin + ": expected a mapping of parameter: value");
+  for (const auto& kv : root) {
+    const std::string key = kv.first.as<std::string>();
+    const Param* param = nullptr;
+    for (const Param& p : params())
+      if (key == p.name) param = &p;
+    if (param == nullptr) throw Error(origin + ": unknown parameter '" + key + "' (see `form config`)");
+    if (!kv.second.IsScalar()) throw Error(origin + ": parameter '" + key + "' must be a single value");
+    try {
+      std::visit(
+          [&](auto member) {
+            using T = std::decay_t<decltype(c.*member)>;
+            c.*member = kv.second.as<T>();
+          },
+          param->field);
+    } catch (const YAML::Exception&) {
+      const char* type = std::holds_alternative<bool form::Config::*>(param->field)    ? "true or false"
+                         : std::holds_alternative<int form::Config::*>(param->field) ? "an integer"
+                                                                                    : "a number";
+      throw Error(origin + ": parameter '" + key + "' must be " + type + ", got '" + kv.second.Scalar() + "'");
+    }
+  }
+  try {
+    validate(c);
+  } catch (const Error& e) {
+    throw Error(origin + ": " + e.what());
+  }
+  return c;
+}
+
+form::Config load_config(const std::string& path, const form::Config& base) {
+  std::ifstream in(path);
+  if (!in) throw Error(path + ": cannot open config file");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return config_from_yaml(ss.str(), path, base);
+}
+
+void save_config(const std::string& path, const form::Config& config) {
+  std::ofstream out(path);
+  if (!out) throw Error(path + ": cannot write config file");
+  out << config_to_yaml(config);
+  if (!out) throw Error(path + ": write failed");
+}
+
+}  // namespace form::io
