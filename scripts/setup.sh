@@ -1,0 +1,8 @@
+#!/usr/bin/env bash
+# One command: install the Debian packages, build form, and run the built-in demo
+# (a simulated sequence with ground truth; nothing to download).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+./scripts/install_deps.sh
+./scripts/build.sh
+./build/bin/form demo "$@"
