@@ -5,7 +5,9 @@
 #include <zstd.h>
 
 #include <algorithm>
+#include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <map>
 
 #include "form/error.hpp"
@@ -46,6 +48,23 @@ void query(const std::string& path, sqlite3* db, const char* sql, F&& row, std::
   if (rc != SQLITE_DONE) sql_error(path, db, std::string("query '") + sql + "'");
 }
 
+// sqlite reads missing pages of a cut file as zeros; the header's page count catches it.
+void check_not_truncated(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  unsigned char h[100] = {};
+  if (!in.read(reinterpret_cast<char*>(h), sizeof(h))) return;  // sqlite reports short files itself
+  if (std::memcmp(h, "SQLite format 3", 16) != 0) return;
+  auto be32 = [&](int at) { return (std::uint32_t{h[at]} << 24) | (std::uint32_t{h[at + 1]} << 16) | (std::uint32_t{h[at + 2]} << 8) | h[at + 3]; };
+  const std::uint32_t page = h[16] == 0 && h[17] == 1 ? 65536u : (std::uint32_t{h[16]} << 8) | h[17];
+  const std::uint32_t pages = be32(28);
+  if (pages == 0 || be32(24) != be32(92) || fs::exists(path + "-wal")) return;  // size field not valid
+  const std::uint64_t want = std::uint64_t{pages} * page, have = fs::file_size(path);
+  if (have < want) {
+    throw Error(path + ": truncated sqlite3 file (" + std::to_string(have) + " bytes, header says " + std::to_string(pages) +
+                " pages of " + std::to_string(page) + " = " + std::to_string(want) + ")");
+  }
+}
+
 std::string column_text(sqlite3_stmt* st, int i) {
   const unsigned char* t = sqlite3_column_text(st, i);
   return t ? reinterpret_cast<const char*>(t) : "";
@@ -55,6 +74,7 @@ std::string column_text(sqlite3_stmt* st, int i) {
 
 Db3File::Db3File(const std::string& path) : path_(path), impl_(std::make_unique<Impl>()) {
   if (!fs::is_regular_file(path)) throw Error(path + ": no such file");
+  check_not_truncated(path);
   if (sqlite3_open_v2(path.c_str(), &impl_->db, SQLITE_OPEN_READONLY, nullptr) != SQLITE_OK) {
     const std::string msg = impl_->db ? sqlite3_errmsg(impl_->db) : "out of memory";
     sqlite3_close(impl_->db);

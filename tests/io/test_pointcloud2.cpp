@@ -50,7 +50,8 @@ TEST(PointCloud2, DriverTimeConventions) {
   const Cloud h = make_cloud(Layout::Hesai, 4, 8, 1700000000u, 500000000u, &e);
   const io::RawCloud rh = io::to_raw_cloud(h.view(), "h");
   EXPECT_NEAR(rh.stamp, 1700000000.5 + 5e-5, 1e-6);
-  EXPECT_NEAR(rh.time.back(), 7 * 0.1 / 8 + 3e-6, 1e-7);  // last column, fourth laser
+  // Last column, fourth laser; float64 epoch seconds resolve ~0.24 us, hence the tolerance.
+  EXPECT_NEAR(rh.time.back(), 7 * 0.1 / 8 + 3e-6, 5e-7);
   EXPECT_EQ(rh.ring.size(), rh.xyz.size());
 }
 
