@@ -61,7 +61,7 @@ Motion::Motion(const std::string& name, const std::string& scene, double duratio
     roll_ = random_waves(rng, 2, 0.3 * kDeg, 0.3, 1.5);
     pitch_ = random_waves(rng, 2, 0.3 * kDeg, 0.3, 1.5);
     s_end = path_length(15.0);
-    if (!corridor) turns = random_turns(rng, s_end, 60.0, 150.0, 25.0, 35.0, 0.3, 0.8, 0.7);
+    if (!corridor) turns = random_turns(rng, s_end, 60.0, 150.0, 35.0, 50.0, 0.3, 0.8, 0.7);
   } else if (name == "handheld") {
     height_ = 1.5;
     clearance_ = 0.8;

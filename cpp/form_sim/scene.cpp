@@ -35,6 +35,7 @@ Scene::Scene(GroundGrid ground, std::vector<Primitive> solids) : ground_(std::mo
     const int y1 = static_cast<int>(std::floor((b.hi.y() - g.origin.y()) / g.cell));
     if (x1 < 0 || y1 < 0 || x0 >= g.nx || y0 >= g.ny) continue;
     solids_.push_back(p);
+    solid_z_.emplace_back(static_cast<float>(b.lo.z()) - 1e-3f, static_cast<float>(b.hi.z()) + 1e-3f);
     ranges.push_back({std::max(x0, 0), std::min(x1, g.nx - 1), std::max(y0, 0), std::min(y1, g.ny - 1)});
   }
   std::vector<std::uint32_t> count(cells + 1, 0);
@@ -135,11 +136,16 @@ double Scene::raycast(const Ray& ray, double tmin, double tmax) const {
   while (true) {
     const double t_exit = std::min({next_x, next_y, t_end});
     const int c = iy * g.nx + ix;
-    const double z_low = o.z() + d.z() * (d.z() < 0 ? t_exit : t_enter);
+    const double z_in = o.z() + d.z() * t_enter, z_out = o.z() + d.z() * t_exit;
+    const float z_low = static_cast<float>(std::min(z_in, z_out)), z_high = static_cast<float>(std::max(z_in, z_out));
     if (z_low <= cell_top_[static_cast<size_t>(c)]) {
       const double tg = ground_hit(ix, iy, ray, tmin, best);
       if (tg < best) best = tg, hit = true;
       for (std::uint32_t k = cell_start_[static_cast<size_t>(c)]; k < cell_start_[static_cast<size_t>(c) + 1]; ++k) {
+        // A solid the ray passes above or below within this cell is hit, if at all, in another
+        // cell it also overlaps, and tested there.
+        const Eigen::Vector2f& zr = solid_z_[cell_items_[k]];
+        if (z_high < zr.x() || z_low > zr.y()) continue;
         const double t = intersect(solids_[cell_items_[k]], ray, tmin, best);
         if (t < best) best = t, hit = true;
       }

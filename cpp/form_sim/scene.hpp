@@ -53,6 +53,7 @@ class Scene {
   std::vector<std::uint32_t> cell_start_;  // CSR: solids of cell c are cell_items_[start[c], start[c+1])
   std::vector<std::uint32_t> cell_items_;
   std::vector<float> cell_top_;            // highest point in each cell
+  std::vector<Eigen::Vector2f> solid_z_;   // (lowest, highest) z of each solid, for a cheap reject
   double top_ = 0.0;                       // highest point of the scene
 };
 
