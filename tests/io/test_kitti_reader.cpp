@@ -1,0 +1,132 @@
+// KITTI folders: what the KITTI writer (form simulate) produces reads back into the same grid,
+// with stamps from times.txt and reference poses from poses.txt; corrupt parts name the file.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "form/error.hpp"
+#include "form_io/kitti_reader.hpp"
+#include "form_io/kitti_writer.hpp"
+#include "form_io/scan_source.hpp"
+#include "io_test_utils.hpp"
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+// A 32 x 720 sweep turning clockwise from 100 deg, with holes (no return) in every row.
+form::Scan make_sweep(int seed) {
+  const int rows = 32, cols = 720;
+  std::vector<Eigen::Vector3f> pts(static_cast<size_t>(rows * cols), Eigen::Vector3f::Zero());
+  for (int r = 0; r < rows; ++r) {
+    for (int c = 0; c < cols; ++c) {
+      if (c > 0 && (r * 13 + c * 7 + seed) % 9 == 0) continue;  // dropped return
+      const double az = 100.0 * kPi / 180.0 - c * 2.0 * kPi / cols;
+      const double el = (10.0 - r) * kPi / 180.0;
+      const double d = 8.0 + 3.0 * std::sin(3 * az) + 0.1 * seed;
+      pts[static_cast<size_t>(r * cols + c)] = Eigen::Vector3f(static_cast<float>(d * std::cos(el) * std::cos(az)),
+                                                               static_cast<float>(d * std::cos(el) * std::sin(az)),
+                                                               static_cast<float>(d * std::sin(el)));
+    }
+  }
+  return form::make_scan(rows, cols, std::move(pts));
+}
+
+form::Pose pose_at(int i) {
+  form::Pose p = form::Pose::Identity();
+  p.translation() = Eigen::Vector3d(1.5 * i, 0.25 * i, 0.0);
+  p.linear() = Eigen::AngleAxisd(0.1 * i, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  return p;
+}
+
+TEST(KittiReader, ReadsWhatTheWriterWrites) {
+  const form_test::TempDir dir("kitti");
+  std::vector<form::Scan> scans;
+  {
+    form::io::KittiSequenceWriter writer(dir.path);
+    for (int i = 0; i < 3; ++i) {
+      scans.push_back(make_sweep(i));
+      writer.write(scans.back(), 100.0 + 0.1 * i, pose_at(i));
+    }
+  }
+  EXPECT_EQ(form::io::detect_format(dir.path), "kitti");
+  form::io::SourceOptions options;
+  options.cols = 720;
+  auto source = form::io::open_source(dir.path, options);
+  EXPECT_EQ(source->size_hint().value_or(0), 3u);
+  EXPECT_NE(source->description().find("32 x 720"), std::string::npos) << source->description();
+  int i = 0;
+  while (auto f = source->next()) {
+    const form::Scan& want = scans[static_cast<size_t>(i)];
+    ASSERT_EQ(f->scan.rows, want.rows);
+    ASSERT_EQ(f->scan.cols, want.cols);
+    EXPECT_NEAR(f->stamp, 100.0 + 0.1 * i, 1e-9);
+    int wrong = 0;
+    for (int k = 0; k < want.size(); ++k) {
+      const size_t c = static_cast<size_t>(k);
+      if (want.valid[c] != f->scan.valid[c] || (want.valid[c] && want.points[c] != f->scan.points[c])) ++wrong;
+    }
+    EXPECT_EQ(wrong, 0) << "scan " << i;
+    ++i;
+  }
+  EXPECT_EQ(i, 3);
+  const auto gt = source->ground_truth();
+  ASSERT_TRUE(gt);
+  ASSERT_EQ(gt->size(), 3u);
+  EXPECT_NEAR((*gt)[2].first, 100.2, 1e-9);
+  EXPECT_TRUE((*gt)[2].second.isApprox(pose_at(2), 1e-12));
+  // The velodyne/ folder itself works too (times.txt one level up); rows are inferred.
+  auto inner = form::io::open_source(dir.path + "/velodyne", {});
+  const auto first = inner->next();
+  ASSERT_TRUE(first);
+  EXPECT_EQ(first->scan.rows, 32);
+  EXPECT_NEAR(first->stamp, 100.0, 1e-9);
+}
+
+TEST(KittiReader, CorruptPartsNameTheFile) {
+  const form_test::TempDir dir("kitti_bad");
+  {
+    form::io::KittiSequenceWriter writer(dir.path);
+    writer.write(make_sweep(0), 0.0, pose_at(0));
+    writer.write(make_sweep(1), 0.1, pose_at(1));
+  }
+  const std::string bin = dir.path + "/velodyne/000001.bin";
+  std::vector<std::uint8_t> bytes = form_test::read_bytes(bin);
+  bytes.resize(bytes.size() - 6);
+  form_test::write_bytes(bin, bytes);
+  form_test::expect_error_naming("000001.bin", [&] {
+    auto s = form::io::open_source(dir.path, {});
+    while (s->next()) {
+    }
+  });
+  form_test::write_text(dir.path + "/poses.txt", "1 0 0 0 0 1 0 0 0 0 1\n");
+  form_test::expect_error_naming("poses.txt", [&] { form::io::open_source(dir.path, {}); });
+  form_test::write_text(dir.path + "/poses.txt", "");
+  form_test::write_text(dir.path + "/times.txt", "0.0\n");
+  form_test::expect_error_naming(dir.path, [&] { form::io::open_source(dir.path, {}); });
+  form_test::write_text(dir.path + "/times.txt", "0.0\nabc\n");
+  form_test::expect_error_naming("times.txt:2", [&] { form::io::open_source(dir.path, {}); });
+  // An all-zero scan has nothing to organize.
+  form_test::write_text(dir.path + "/times.txt", "");
+  form_test::write_bytes(bin, std::vector<std::uint8_t>(64, 0));
+  form_test::expect_error_naming("000001.bin", [&] { form::io::organize(form::io::read_kitti_bin(bin), {}); });
+}
+
+TEST(KittiReader, DetectFormatErrorsListFormats) {
+  const form_test::TempDir dir("detect");
+  try {
+    form::io::detect_format(dir.path);
+    FAIL();
+  } catch (const form::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("supported"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find(dir.path), std::string::npos);
+  }
+  form_test::write_text(dir.path + "/x.dat", "hello");
+  form_test::expect_error_naming(dir.path + "/x.dat", [&] { form::io::detect_format(dir.path + "/x.dat"); });
+  form_test::expect_error_naming(dir.path + "/nope", [&] { form::io::open_source(dir.path + "/nope", {}); });
+  form::io::SourceOptions bad;
+  bad.format = "laz";
+  form_test::expect_error_naming("laz", [&] { form::io::open_source(dir.path, bad); });
+}
+
+}  // namespace
