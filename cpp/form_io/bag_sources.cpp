@@ -3,6 +3,7 @@
 #include "form_io/bag_sources.hpp"
 
 #include <algorithm>
+#include <filesystem>
 
 #include "form/error.hpp"
 #include "form_io/cdr.hpp"
@@ -58,6 +59,54 @@ std::string choose_pointcloud_topic(const std::vector<BagTopic>& topics, const s
 
 namespace {
 
+// A folder of bag files (split recordings, or lidar and IMU in separate bags) read as
+// one: topics merged, files taken in the order of their first message on the topic.
+template <typename Reader>
+class SplitBag {
+ public:
+  SplitBag(const std::string& folder, const std::string& ext) : path_(folder) {
+    std::vector<std::string> files;
+    for (const auto& e : std::filesystem::directory_iterator(folder))
+      if (e.is_regular_file() && e.path().extension() == ext) files.push_back(e.path().string());
+    std::sort(files.begin(), files.end());
+    if (files.empty()) throw Error(folder + ": no " + ext + " files in the folder");
+    for (const std::string& f : files) parts_.push_back(std::make_unique<Reader>(f));
+  }
+  const std::string& path() const { return path_; }
+  std::vector<BagTopic> topics() const {
+    std::vector<BagTopic> all;
+    for (const auto& p : parts_) {
+      for (const BagTopic& t : p->topics()) {
+        auto it = std::find_if(all.begin(), all.end(), [&](const BagTopic& a) { return a.name == t.name; });
+        if (it == all.end()) all.push_back(t);
+        else it->count += t.count;
+      }
+    }
+    std::sort(all.begin(), all.end(), [](const BagTopic& a, const BagTopic& b) { return a.name < b.name; });
+    return all;
+  }
+  void select(const std::string& topic) {
+    for (auto& p : parts_) p->select(topic);
+    std::stable_sort(parts_.begin(), parts_.end(), [](const auto& a, const auto& b) { return a->first_time() < b->first_time(); });
+    part_ = 0;
+  }
+  bool next(BagMessage& m) {
+    for (; part_ < parts_.size(); ++part_)
+      if (parts_[part_]->next(m)) return true;
+    return false;
+  }
+  std::size_t selected_count() const {
+    std::size_t n = 0;
+    for (const auto& p : parts_) n += p->selected_count();
+    return n;
+  }
+
+ private:
+  std::string path_;
+  std::vector<std::unique_ptr<Reader>> parts_;
+  std::size_t part_ = 0;
+};
+
 template <typename Reader>
 class BagScanSource : public ScanSource {
  public:
@@ -94,6 +143,10 @@ class BagScanSource : public ScanSource {
 }  // namespace
 
 std::unique_ptr<ScanSource> open_rosbag_source(const std::string& path, const SourceOptions& options) {
+  if (std::filesystem::is_directory(path)) {
+    return std::make_unique<BagScanSource<SplitBag<Ros1Bag>>>(std::make_unique<SplitBag<Ros1Bag>>(path, ".bag"), options,
+                                                              "ROS 1 bags");
+  }
   return std::make_unique<BagScanSource<Ros1Bag>>(std::make_unique<Ros1Bag>(path), options, "ROS 1 bag");
 }
 
@@ -102,6 +155,10 @@ std::unique_ptr<ScanSource> open_ros2_source(const std::string& path, const Sour
 }
 
 std::unique_ptr<ScanSource> open_mcap_source(const std::string& path, const SourceOptions& options) {
+  if (std::filesystem::is_directory(path)) {
+    return std::make_unique<BagScanSource<SplitBag<McapReader>>>(std::make_unique<SplitBag<McapReader>>(path, ".mcap"),
+                                                                 options, "MCAP files");
+  }
   return std::make_unique<BagScanSource<McapReader>>(std::make_unique<McapReader>(path), options, "MCAP file");
 }
 

@@ -5,6 +5,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <string>
 #include <string_view>
@@ -98,7 +99,9 @@ class ByteReader {
 // Random-access reads from a file with the same bounded-error style.
 class BinaryFile {
  public:
-  explicit BinaryFile(const std::string& path) : path_(path), in_(path, std::ios::binary) {
+  explicit BinaryFile(const std::string& path) : path_(path) {
+    if (std::filesystem::is_directory(path)) throw Error(path + ": is a folder, expected a file");
+    in_.open(path, std::ios::binary);
     if (!in_) throw Error(path + ": cannot open file");
     in_.seekg(0, std::ios::end);
     size_ = static_cast<std::uint64_t>(in_.tellg());

@@ -29,6 +29,8 @@ class McapReader {
   // Next message of the selected topic, in log-time order; false at the end.
   bool next(BagMessage& message);
   std::size_t selected_count() const { return selected_.size(); }
+  // Record time of the first selected message (max value when there is none).
+  std::uint64_t first_time() const { return selected_.empty() ? ~std::uint64_t{0} : selected_.front().time_ns; }
 
  private:
   struct Channel {

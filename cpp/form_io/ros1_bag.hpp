@@ -28,6 +28,8 @@ class Ros1Bag {
   // Next message of the selected topic; false at the end. Throws form::Error on corrupt data.
   bool next(BagMessage& message);
   std::size_t selected_count() const { return selected_.size(); }
+  // Record time of the first selected message (max value when there is none).
+  std::uint64_t first_time() const { return selected_.empty() ? ~std::uint64_t{0} : selected_.front().time_ns; }
 
  private:
   struct Connection {

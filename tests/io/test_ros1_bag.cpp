@@ -197,3 +197,31 @@ TEST(Ros1Bag, TruncatedAndCorruptLz4) { check_corruption("lz4"); }
 
 }  // namespace
 }  // namespace form::test
+
+namespace form::test {
+namespace {
+
+TEST(Ros1Bag, FolderOfSplitBagsReadsInTimeOrder) {
+  const std::string dir = temp_dir("ros1_split");
+  std::vector<Expected> expected;
+  const TestTopic all = cloud_topic("/points", Layout::Ouster, 4, 8, 5, false, &expected);
+  TestTopic first = all, second = all;
+  first.messages.assign(all.messages.begin(), all.messages.begin() + 2);
+  second.messages.assign(all.messages.begin() + 2, all.messages.end());
+  // Names sort the later half first ("_10" < "_9"); the reader orders files by time.
+  write_ros1_bag(dir + "/run_10.bag", {second}, "lz4");
+  write_ros1_bag(dir + "/run_9.bag", {first}, "bz2");
+  write_ros1_bag(dir + "/imu.bag", {imu_topic(4)}, "none");
+  auto source = io::open_rosbag_source(dir, io::SourceOptions{});
+  EXPECT_EQ(source->size_hint(), std::optional<size_t>(5));
+  for (int k = 0; k < 5; ++k) {
+    const auto frame = source->next();
+    ASSERT_TRUE(frame);
+    EXPECT_TRUE(same_frame(*frame, expected[static_cast<std::size_t>(k)], true)) << k;
+  }
+  EXPECT_FALSE(source->next());
+  EXPECT_NE(error_of([&] { io::Ros1Bag b(dir); }).find("is a folder"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace form::test
