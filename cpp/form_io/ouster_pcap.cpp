@@ -10,6 +10,7 @@
 #include "form/error.hpp"
 #include "form_io/azimuth.hpp"
 #include "form_io/file_utils.hpp"
+#include "form_io/kitti_reader.hpp"
 #include "form_io/ouster_metadata.hpp"
 #include "form_io/pcap_file.hpp"
 
@@ -42,9 +43,40 @@ class OusterPcapSource : public ScanSource {
     }
     rotation_ = meta_.lidar_to_sensor.topLeftCorner<3, 3>();
     translation_ = meta_.lidar_to_sensor.topRightCorner<3, 1>();
+    poses_path_ = find_poses(path);
+    if (!poses_path_.empty()) poses_ = read_kitti_poses(poses_path_);
+    first_ = read_next();  // fails early on a bad capture; stamps the reference poses
   }
 
   std::optional<Frame> next() override {
+    if (first_) {
+      std::optional<Frame> f = std::move(first_);
+      first_.reset();
+      return f;
+    }
+    return read_next();
+  }
+
+  std::optional<std::vector<std::pair<double, form::Pose>>> ground_truth() const override {
+    if (poses_.empty()) return std::nullopt;
+    // One pose per frame (KITTI 3x4 file beside the capture), stamped at the frames' sweep starts.
+    std::vector<std::pair<double, form::Pose>> gt;
+    for (size_t i = 0; i < poses_.size(); ++i) gt.emplace_back(first_stamp_ + static_cast<double>(i) / meta_.rate_hz, poses_[i]);
+    return gt;
+  }
+
+ private:
+  static std::string find_poses(const std::string& pcap) {
+    namespace fs = std::filesystem;
+    const fs::path p(pcap);
+    for (const std::string suffix : {"_poses_kitti.txt", "_poses.txt"}) {
+      const fs::path candidate = p.parent_path() / (p.stem().string() + suffix);
+      if (fs::is_regular_file(candidate)) return candidate.string();
+    }
+    return "";
+  }
+
+  std::optional<Frame> read_next() {
     UdpPacket p;
     while (file_.next(p)) {
       const bool lidar_port = p.dst_port == meta_.lidar_port;
@@ -75,10 +107,10 @@ class OusterPcapSource : public ScanSource {
   std::string description() const override {
     return "Ouster " + (meta_.prod_line.empty() ? std::string("lidar") : meta_.prod_line) + " pcap " + path_ + " (" +
            meta_.profile_name + ", " + std::to_string(meta_.rows) + " x " + std::to_string(meta_.cols) + ", " +
-           meta_.lidar_mode + ", metadata " + meta_.path + ")";
+           meta_.lidar_mode + ", metadata " + meta_.path +
+           (poses_.empty() ? std::string() : ", " + std::to_string(poses_.size()) + " reference poses") + ")";
   }
 
- private:
   size_t column_bytes() const {
     const size_t px = meta_.profile == OusterProfile::Legacy ? 12
                       : meta_.profile == OusterProfile::Single ? 12
@@ -182,7 +214,9 @@ class OusterPcapSource : public ScanSource {
     OrganizeOptions o = organize_options(options_, meta_.rate_hz);
     o.rows = meta_.rows;
     o.cols = meta_.cols;
-    return make_frame(std::move(cloud), o, index_++);
+    Frame frame = make_frame(std::move(cloud), o, index_++);
+    if (frame.index == 0) first_stamp_ = frame.stamp;
+    return frame;
   }
 
   std::string path_;
@@ -201,6 +235,10 @@ class OusterPcapSource : public ScanSource {
   std::uint64_t first_ts_ = 0, first_packet_ts_ = 0;
   double first_packet_time_ = 0.0;
   std::string origin_;
+  std::string poses_path_;
+  std::vector<form::Pose> poses_;
+  std::optional<Frame> first_;
+  double first_stamp_ = 0.0;
 };
 
 }  // namespace

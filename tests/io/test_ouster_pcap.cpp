@@ -123,6 +123,15 @@ TEST(OusterPcap, MetadataFoundBesideTheCapture) {
   EXPECT_EQ(form::io::find_ouster_metadata(kDir + "OS-1-64_1024x10_fw20.pcap"), kDir + "OS-1-64_sensor_config_reduced.json");
   auto source = form::io::open_source(pcap, {});
   EXPECT_NE(source->description().find("OS-1-128"), std::string::npos);
+  // The reference poses beside the capture, one per frame.
+  const auto gt = source->ground_truth();
+  ASSERT_TRUE(gt);
+  ASSERT_EQ(gt->size(), 3u);
+  const auto first = source->next();
+  ASSERT_TRUE(first);
+  EXPECT_DOUBLE_EQ((*gt)[0].first, first->stamp);
+  EXPECT_NEAR((*gt)[2].first - (*gt)[0].first, 0.2, 1e-6);
+  EXPECT_GT(((*gt)[2].second.translation() - (*gt)[0].second.translation()).norm(), 0.01);  // it moves
 }
 
 TEST(OusterPcap, BadInputsNameTheFile) {
