@@ -51,10 +51,10 @@ SensorModel sensor_model(const std::string& name) {
     return make(name, 1024, linspace(15.0, -15.0, 16), 0.5, 100.0, 0.02);
   }
   if (name == "hdl64") {
-    // Velodyne HDL-64E: upper block of 32 lasers +2..-8.33 deg (1/3 deg), lower block of 32
-    // lasers -8.83..-24.33 deg (1/2 deg) (real: ~2048 columns at 10 Hz).
+    // Velodyne HDL-64E: upper block of 32 lasers +2..-8.33 deg (1/3 deg apart), lower block of
+    // 32 lasers -8.87..-24.87 deg (~1/2 deg apart) (real: ~2048 columns at 10 Hz).
     std::vector<double> e = linspace(2.0, 2.0 - 31.0 / 3.0, 32);
-    const std::vector<double> lower = linspace(-8.83, -8.83 - 31.0 * 0.5, 32);
+    const std::vector<double> lower = linspace(-8.87, -24.87, 32);
     e.insert(e.end(), lower.begin(), lower.end());
     return make(name, 1024, std::move(e), 0.9, 120.0, 0.02);
   }

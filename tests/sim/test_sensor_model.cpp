@@ -29,7 +29,7 @@ void expect_table(const std::string& name, int rows, int cols, double top, doubl
 
 TEST(SensorModel, BeamTables) {
   expect_table("vlp16", 16, 1024, 15.0, -15.0);
-  expect_table("hdl64", 64, 1024, 2.0, -24.33);
+  expect_table("hdl64", 64, 1024, 2.0, -24.87);
   expect_table("os1-64", 64, 1024, 16.6, -16.6);
   expect_table("os0-128", 128, 1024, 45.0, -45.0);
   expect_table("pandarxt32", 32, 1000, 15.0, -16.0);
@@ -45,7 +45,8 @@ TEST(SensorModel, Spacing) {
   // HDL-64E: two blocks, finer (1/3 deg) above, coarser (1/2 deg) below.
   const fs::SensorModel hdl = fs::sensor_model("hdl64");
   EXPECT_NEAR(hdl.elevation_deg[0] - hdl.elevation_deg[1], 1.0 / 3.0, 1e-9);
-  EXPECT_NEAR(hdl.elevation_deg[40] - hdl.elevation_deg[41], 0.5, 1e-9);
+  EXPECT_NEAR(hdl.elevation_deg[40] - hdl.elevation_deg[41], 16.0 / 31.0, 1e-9);
+  EXPECT_NEAR(hdl.elevation_deg[32], -8.87, 1e-9);
   EXPECT_NEAR(hdl.elevation_deg[31], 2.0 - 31.0 / 3.0, 1e-9);
   const fs::SensorModel os0 = fs::sensor_model("os0-128");
   EXPECT_NEAR(os0.elevation_deg[0] - os0.elevation_deg[1], 90.0 / 127.0, 1e-9);
