@@ -16,16 +16,40 @@ namespace {
   throw form::Error((cloud.origin.empty() ? std::string("point cloud") : cloud.origin) + ": " + problem);
 }
 
-double mean_elevation(const RawCloud& cloud, const std::vector<size_t>& indices) {
-  double sum = 0.0;
-  int n = 0;
-  for (size_t i : indices) {
+// Row of each ring, so that row 0 is the top scanline: identity when the rings already go
+// down, flipped when a driver numbers them from the bottom, sorted by mean elevation when the
+// numbering is a firing order (e.g. VLP-16 laser ids). Rings with fewer than 5 points keep
+// their number.
+std::vector<int> rows_by_elevation(const RawCloud& cloud, const std::vector<std::uint8_t>& keep, int rows) {
+  std::vector<double> sum(static_cast<size_t>(rows), 0.0);
+  std::vector<int> count(static_cast<size_t>(rows), 0);
+  for (size_t i = 0; i < cloud.xyz.size(); ++i) {
+    if (!keep[i]) continue;
     const Eigen::Vector3f& p = cloud.xyz[i];
-    if (!usable_point(p)) continue;
-    sum += std::atan2(static_cast<double>(p.z()), std::hypot(static_cast<double>(p.x()), p.y()));
-    ++n;
+    sum[static_cast<size_t>(cloud.ring[i])] += std::atan2(static_cast<double>(p.z()), std::hypot(static_cast<double>(p.x()), p.y()));
+    ++count[static_cast<size_t>(cloud.ring[i])];
   }
-  return n > 0 ? sum / n : 0.0;
+  std::vector<int> measured;  // ring ids with enough points, ascending
+  for (int r = 0; r < rows; ++r) {
+    if (count[static_cast<size_t>(r)] >= 5) measured.push_back(r);
+  }
+  auto elevation = [&](int r) { return sum[static_cast<size_t>(r)] / count[static_cast<size_t>(r)]; };
+  bool down = true, up = true;
+  for (size_t k = 1; k < measured.size(); ++k) {
+    down = down && elevation(measured[k]) <= elevation(measured[k - 1]);
+    up = up && elevation(measured[k]) >= elevation(measured[k - 1]);
+  }
+  std::vector<int> row(static_cast<size_t>(rows));
+  for (int r = 0; r < rows; ++r) row[static_cast<size_t>(r)] = r;
+  if (down || measured.size() < 2) return row;
+  if (up) {
+    for (int r = 0; r < rows; ++r) row[static_cast<size_t>(r)] = rows - 1 - r;
+    return row;
+  }
+  std::vector<int> sorted = measured;
+  std::stable_sort(sorted.begin(), sorted.end(), [&](int a, int b) { return elevation(a) > elevation(b); });
+  for (size_t k = 0; k < sorted.size(); ++k) row[static_cast<size_t>(sorted[k])] = measured[k];
+  return row;
 }
 
 // Recovered rings are plausible when the storage order really walks around each ring: most
@@ -108,21 +132,8 @@ form::Scan organize(const RawCloud& cloud, const OrganizeOptions& options) {
     }
     if (rows <= 0) rows = max_ring + 1;
     if (max_ring >= rows) fail(cloud, "ring " + std::to_string(max_ring) + " out of range for " + std::to_string(rows) + " rows");
-    // Row 0 is the top scanline: flip drivers that number rings from the bottom.
-    int lowest = max_ring, highest = 0;
-    std::vector<size_t> first_ring, last_ring;
-    for (size_t i = 0; i < n; ++i) {
-      if (keep[i]) {
-        lowest = std::min(lowest, cloud.ring[i]);
-        highest = std::max(highest, cloud.ring[i]);
-      }
-    }
-    for (size_t i = 0; i < n; ++i) {
-      if (cloud.ring[i] == lowest) first_ring.push_back(i);
-      if (cloud.ring[i] == highest) last_ring.push_back(i);
-    }
-    const bool flip = highest > lowest && mean_elevation(cloud, first_ring) < mean_elevation(cloud, last_ring);
-    for (size_t i = 0; i < n; ++i) row[i] = flip ? rows - 1 - cloud.ring[i] : cloud.ring[i];
+    const std::vector<int> ring_row = rows_by_elevation(cloud, keep, rows);
+    for (size_t i = 0; i < n; ++i) row[i] = ring_row[static_cast<size_t>(cloud.ring[i])];
   } else if (organized_buffer) {
     if (options.rows > 0 && options.rows != cloud.rows) {
       fail(cloud, "rows option " + std::to_string(options.rows) + " differs from the organized cloud's " + std::to_string(cloud.rows));

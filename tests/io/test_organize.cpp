@@ -107,6 +107,18 @@ TEST(Organize, RingNumberedFromTheBottomIsFlipped) {
   expect_grid(form::io::organize(make_cloud(s, order, true, /*bottom_first=*/true), {}), s, order);
 }
 
+TEST(Organize, RingAsLaserIdIsSortedByElevation) {
+  // VLP-16 laser ids: elevations -15, 1, -13, 3, ..., -1, 15 deg.
+  Synthetic s;
+  const auto order = column_major(s);
+  RawCloud cloud = make_cloud(s, order, true);
+  for (size_t i = 0; i < order.size(); ++i) {
+    const int elevation = 15 - 2 * order[i].r;
+    cloud.ring[i] = elevation > 0 ? elevation : elevation + 15;
+  }
+  expect_grid(form::io::organize(cloud, {}), s, order);
+}
+
 TEST(Organize, UnorganizedWithDroppedPointsUsesAzimuthBins) {
   for (double direction : {1.0, -1.0}) {
     for (double start : {0.0, 2.0, -2.5}) {
