@@ -17,12 +17,20 @@ std::uint64_t pack(std::int64_t x, std::int64_t y, std::int64_t z) {
 }
 }  // namespace
 
-VoxelMap::VoxelMap(double voxel_size) : voxel_size_(voxel_size), inv_voxel_size_(1.0 / voxel_size) {}
+VoxelMap::VoxelMap(double max_distance) : cell_size_(0.5 * max_distance), inv_cell_size_(2.0 / max_distance) {
+  for (int x = -2; x <= 2; ++x)
+    for (int y = -2; y <= 2; ++y)
+      for (int z = -2; z <= 2; ++z) {
+        const int ring = std::max({std::abs(x), std::abs(y), std::abs(z)});
+        if (ring == 1) shell1_.emplace_back(x, y, z);
+        if (ring == 2) shell2_.emplace_back(x, y, z);
+      }
+}
 
 std::uint64_t VoxelMap::key_of(const Eigen::Vector3d& p) const {
-  return pack(static_cast<std::int64_t>(std::floor(p.x() * inv_voxel_size_)),
-              static_cast<std::int64_t>(std::floor(p.y() * inv_voxel_size_)),
-              static_cast<std::int64_t>(std::floor(p.z() * inv_voxel_size_)));
+  return pack(static_cast<std::int64_t>(std::floor(p.x() * inv_cell_size_)),
+              static_cast<std::int64_t>(std::floor(p.y() * inv_cell_size_)),
+              static_cast<std::int64_t>(std::floor(p.z() * inv_cell_size_)));
 }
 
 void VoxelMap::build(const std::vector<MapEntry>& entries) {
@@ -47,38 +55,43 @@ void VoxelMap::build(const std::vector<MapEntry>& entries) {
   }
 }
 
-Neighbor VoxelMap::nearest(const Eigen::Vector3d& query, double max_distance) const {
-  Neighbor best;
-  double best_sq = max_distance * max_distance;
-  const Eigen::Vector3f q = query.cast<float>();
-  const std::int64_t cx = static_cast<std::int64_t>(std::floor(query.x() * inv_voxel_size_));
-  const std::int64_t cy = static_cast<std::int64_t>(std::floor(query.y() * inv_voxel_size_));
-  const std::int64_t cz = static_cast<std::int64_t>(std::floor(query.z() * inv_voxel_size_));
-  // Offsets ordered so the own voxel comes first: a close hit there prunes the rest
-  // through the distance-to-voxel test below.
-  static constexpr int kOrder[3] = {0, -1, 1};
-  for (int dx : kOrder) {
-    for (int dy : kOrder) {
-      for (int dz : kOrder) {
-        // Lower bound of the distance from the query to this voxel.
-        const Eigen::Vector3d lo((cx + dx) * voxel_size_, (cy + dy) * voxel_size_, (cz + dz) * voxel_size_);
-        const Eigen::Vector3d gap =
-            (lo - query).cwiseMax(query - (lo.array() + voxel_size_).matrix()).cwiseMax(0.0);
-        if (gap.squaredNorm() >= best_sq) continue;
-        const auto it = cells_.find(pack(cx + dx, cy + dy, cz + dz));
-        if (it == cells_.end()) continue;
-        for (std::uint32_t i = it->second.begin; i < it->second.end; ++i) {
-          const double d2 = (entries_[i].world - q).squaredNorm();
-          if (d2 < best_sq) {
-            best_sq = d2;
-            best.entry = static_cast<int>(i);
-          }
-        }
-      }
+void VoxelMap::visit(const Eigen::Vector3i& cell, const Eigen::Vector3d& query, const Eigen::Vector3f& qf,
+                     double& best_sq, int& best) const {
+  // Lower bound of the distance from the query to the cell: skip cells that cannot win.
+  const Eigen::Vector3d lo = cell.cast<double>() * cell_size_;
+  const Eigen::Vector3d gap = (lo - query).cwiseMax(query - (lo.array() + cell_size_).matrix()).cwiseMax(0.0);
+  if (gap.squaredNorm() >= best_sq) return;
+  const auto it = cells_.find(pack(cell.x(), cell.y(), cell.z()));
+  if (it == cells_.end()) return;
+  for (std::uint32_t i = it->second.begin; i < it->second.end; ++i) {
+    const double d2 = (entries_[i].world - qf).squaredNorm();
+    if (d2 < best_sq) {
+      best_sq = d2;
+      best = static_cast<int>(i);
     }
   }
-  if (best.entry >= 0) best.distance = std::sqrt(best_sq);
-  return best;
+}
+
+Neighbor VoxelMap::nearest(const Eigen::Vector3d& query, double max_distance) const {
+  Neighbor out;
+  if (entries_.empty()) return out;
+  double best_sq = max_distance * max_distance;
+  int best = -1;
+  const Eigen::Vector3f qf = query.cast<float>();
+  const Eigen::Vector3i c(static_cast<int>(std::floor(query.x() * inv_cell_size_)),
+                          static_cast<int>(std::floor(query.y() * inv_cell_size_)),
+                          static_cast<int>(std::floor(query.z() * inv_cell_size_)));
+  visit(c, query, qf, best_sq, best);
+  for (const Eigen::Vector3i& o : shell1_) visit(c + o, query, qf, best_sq, best);
+  // The second shell is at least one cell (max_distance / 2) away.
+  if (best_sq > cell_size_ * cell_size_) {
+    for (const Eigen::Vector3i& o : shell2_) visit(c + o, query, qf, best_sq, best);
+  }
+  if (best >= 0) {
+    out.entry = best;
+    out.distance = std::sqrt(best_sq);
+  }
+  return out;
 }
 
 }  // namespace form

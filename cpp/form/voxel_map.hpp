@@ -1,7 +1,8 @@
 #pragma once
 // Sec. III-C: the world map, regenerated every scan from the keypoints of the window
-// scans and their current (smoothed) poses, hashed into voxels of size delta_match so the
-// exact nearest neighbour within delta_match lies in the 27 voxels around a query.
+// scans and their current (smoothed) poses, hashed into cells for the exact nearest
+// neighbour within delta_match. Cells are half of delta_match wide: the window's scans
+// overlap, so the map is dense, and small cells keep the points visited per query few.
 #include <tsl/robin_map.h>
 
 #include <Eigen/Core>
@@ -23,18 +24,20 @@ struct Neighbor {
 
 class VoxelMap {
  public:
-  explicit VoxelMap(double voxel_size = 1.0);
+  // `max_distance`: the largest search radius nearest() will be asked for.
+  explicit VoxelMap(double max_distance = 1.0);
 
   // Replaces the content. Entries are stored sorted by voxel so a voxel is one
   // contiguous range; buffers are reused from one build to the next.
   void build(const std::vector<MapEntry>& entries);
-  // The nearest entry within max_distance of `query` (max_distance <= voxel size),
-  // visiting the query's own voxel first, then its 26 neighbours.
+  // The exact nearest entry within max_distance of `query` (max_distance <= the radius
+  // given at construction). Visits the query's own cell, then the 26 around it, then the
+  // next shell, skipping every cell farther than the best match so far.
   Neighbor nearest(const Eigen::Vector3d& query, double max_distance) const;
 
   const std::vector<MapEntry>& entries() const { return entries_; }
   size_t size() const { return entries_.size(); }
-  double voxel_size() const { return voxel_size_; }
+  double cell_size() const { return cell_size_; }
 
  private:
   struct Range {
@@ -42,12 +45,25 @@ class VoxelMap {
     std::uint32_t end;
   };
   std::uint64_t key_of(const Eigen::Vector3d& p) const;
+  void visit(const Eigen::Vector3i& cell, const Eigen::Vector3d& query, const Eigen::Vector3f& qf, double& best_sq,
+             int& best) const;
 
-  double voxel_size_;
-  double inv_voxel_size_;
+  double cell_size_;
+  double inv_cell_size_;
+  std::vector<Eigen::Vector3i> shell1_, shell2_;  // cell offsets at Chebyshev distance 1 and 2
   std::vector<MapEntry> entries_;
   std::vector<std::pair<std::uint64_t, std::uint32_t>> sort_buffer_;
-  tsl::robin_map<std::uint64_t, Range> cells_;
+  // Packed keys hold x in the low bits; mix them so the table's power-of-two buckets
+  // see every coordinate (identity hashing collides along whole y-z planes).
+  struct KeyHash {
+    size_t operator()(std::uint64_t k) const {
+      k ^= k >> 33;
+      k *= 0xff51afd7ed558ccdULL;
+      k ^= k >> 33;
+      return static_cast<size_t>(k);
+    }
+  };
+  tsl::robin_map<std::uint64_t, Range, KeyHash> cells_;
 };
 
 }  // namespace form
