@@ -1,6 +1,7 @@
 #include "form_io/mcap_reader.hpp"
 
 #include <algorithm>
+#include <set>
 #include <array>
 #include <cstring>
 
@@ -142,13 +143,17 @@ void McapReader::index_file() {
 
   for (std::size_t i = 0; i < chunks_.size(); ++i)
     if (!chunks_[i].indexed) scan_chunk(i, true);
-  auto missing = [&] {
-    return std::any_of(entries_.begin(), entries_.end(), [&](const Entry& e) { return !channels_.count(e.channel); });
-  };
-  for (std::size_t i = 0; i < chunks_.size() && missing(); ++i)
-    if (!chunks_[i].scanned) scan_chunk(i, false);
-  for (const Entry& e : entries_) {
-    if (!channels_.count(e.channel)) throw Error(path + ": message on channel " + std::to_string(e.channel) + " that is never defined");
+  // Ids used by messages but not yet defined; rescanned chunks define them.
+  std::set<decltype(Entry::channel)> missing;
+  for (const Entry& e : entries_)
+    if (!channels_.count(e.channel)) missing.insert(e.channel);
+  for (std::size_t i = 0; i < chunks_.size() && !missing.empty(); ++i) {
+    if (chunks_[i].scanned) continue;
+    scan_chunk(i, false);
+    for (auto it = missing.begin(); it != missing.end();) it = channels_.count(*it) ? missing.erase(it) : std::next(it);
+  }
+  if (!missing.empty()) {
+    throw Error(path + ": messages on channel " + std::to_string(*missing.begin()) + " that is never defined");
   }
 }
 

@@ -169,14 +169,17 @@ void Ros1Bag::index_file() {
     if (!chunks_[i].indexed) scan_chunk(i, true);
   }
   // Connection records outside chunks are missing when the bag was not closed properly.
-  auto missing = [&] {
-    return std::any_of(entries_.begin(), entries_.end(), [&](const Entry& e) { return !connections_.count(e.conn); });
-  };
-  for (std::size_t i = 0; i < chunks_.size() && missing(); ++i) {
-    if (!chunks_[i].scanned) scan_chunk(i, false);
+  // Ids used by messages but not yet defined; rescanned chunks define them.
+  std::set<decltype(Entry::conn)> missing;
+  for (const Entry& e : entries_)
+    if (!connections_.count(e.conn)) missing.insert(e.conn);
+  for (std::size_t i = 0; i < chunks_.size() && !missing.empty(); ++i) {
+    if (chunks_[i].scanned) continue;
+    scan_chunk(i, false);
+    for (auto it = missing.begin(); it != missing.end();) it = connections_.count(*it) ? missing.erase(it) : std::next(it);
   }
-  for (const Entry& e : entries_) {
-    if (!connections_.count(e.conn)) throw Error(path + ": message on connection " + std::to_string(e.conn) + " that is never defined");
+  if (!missing.empty()) {
+    throw Error(path + ": messages on connection " + std::to_string(*missing.begin()) + " that is never defined");
   }
 }
 

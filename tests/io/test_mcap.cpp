@@ -78,7 +78,7 @@ TEST_P(McapTest, ReadsBackExactly) {
   for (int k = 0; k < 3; ++k) {
     const auto frame = source->next();
     ASSERT_TRUE(frame);
-    EXPECT_TRUE(same_frame(*frame, expected[static_cast<std::size_t>(k)], c.layout == Layout::Ouster));
+    EXPECT_TRUE(same_frame(*frame, expected[static_cast<std::size_t>(k)], true));
   }
   EXPECT_FALSE(source->next());
 }

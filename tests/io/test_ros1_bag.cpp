@@ -83,7 +83,7 @@ TEST_P(Ros1BagTest, ReadsBackExactly) {
     EXPECT_EQ(frame->index, k);
     EXPECT_EQ(frame->scan.rows, rows);
     EXPECT_EQ(frame->scan.cols, cols);
-    EXPECT_TRUE(same_frame(*frame, expected[static_cast<std::size_t>(k)], c.layout == Layout::Ouster)) << "frame " << k;
+    EXPECT_TRUE(same_frame(*frame, expected[static_cast<std::size_t>(k)], true)) << "frame " << k;
   }
   EXPECT_FALSE(source->next());
 }

@@ -69,7 +69,7 @@ TEST_P(Ros2BagTest, ReadsBackExactly) {
     for (int k = 0; k < 3; ++k) {
       const auto frame = source->next();
       ASSERT_TRUE(frame);
-      EXPECT_TRUE(same_frame(*frame, expected[static_cast<std::size_t>(order[k])], layout == Layout::Ouster));
+      EXPECT_TRUE(same_frame(*frame, expected[static_cast<std::size_t>(order[k])], true));
     }
     EXPECT_FALSE(source->next());
   }
