@@ -119,10 +119,13 @@ RawCloud to_raw_cloud(const PointCloud2& c, const std::string& origin) {
   if (row_step < packed_row) {
     throw Error(origin + ": row_step " + std::to_string(c.row_step) + " < width*point_step " + std::to_string(packed_row));
   }
-  const std::uint64_t needed = (std::uint64_t{c.height} - 1) * row_step + packed_row;
-  if (c.data_size < needed) {
+  // (height - 1) * row_step + packed_row <= data_size, tested without overflowing.
+  const bool fits = packed_row <= c.data_size &&
+                    (c.height == 1 || (c.height - 1) <= (c.data_size - packed_row) / row_step);
+  if (!fits) {
+    const double needed = (c.height - 1.0) * static_cast<double>(row_step) + static_cast<double>(packed_row);
     throw Error(origin + ": data holds " + std::to_string(c.data_size) + " bytes, " + std::to_string(c.height) + "x" +
-                std::to_string(c.width) + " points need " + std::to_string(needed));
+                std::to_string(c.width) + " points need " + std::to_string(static_cast<std::uint64_t>(needed)));
   }
 
   const bool organized = c.height > 1;

@@ -136,6 +136,11 @@ TEST(PointCloud2, MalformedCloudsAreErrors) {
   std::uint16_t big = 60000;
   std::memcpy(bad_ring.data.data() + 16, &big, 2);
   expect_error(bad_ring, "outside [0, 4096)");
+  Cloud huge = c;  // sizes whose product overflows 64 bits must not fool the bounds check
+  huge.height = 0xFFFFFFFFu;
+  huge.width = 1;
+  huge.row_step = 0xFFFFFFFFu;
+  expect_error(huge, "data holds");
   Cloud small_row = make_cloud(Layout::Ouster, 3, 4, 1, 0, nullptr);
   small_row.row_step -= 1;
   expect_error(small_row, "row_step");
