@@ -147,3 +147,23 @@ TEST(Ros2Bag, CorruptAndTruncatedDb3) {
 
 }  // namespace
 }  // namespace form::test
+
+namespace form::test {
+namespace {
+
+TEST(BagSources, OpenSourceDetectsEveryBagFormat) {
+  const std::string dir = temp_dir("bag_detect");
+  const TestTopic ros1 = cloud_topic("/points", Layout::Ouster, 4, 8, 2, false);
+  const TestTopic cdr = cloud_topic("/points", Layout::Ouster, 4, 8, 2, true);
+  write_ros1_bag(dir + "/a.bag", {ros1}, "lz4");
+  write_mcap(dir + "/b.mcap", {cdr}, "zstd");
+  write_ros2_bag(dir + "/ros2", {cdr});
+  for (const std::string& path : {dir + "/a.bag", dir + "/b.mcap", dir + "/ros2", dir + "/ros2/bag_0.db3"}) {
+    auto source = io::open_source(path, io::SourceOptions{});
+    EXPECT_EQ(drain(*source), 2) << path;
+    EXPECT_NE(source->description().find("/points"), std::string::npos) << source->description();
+  }
+}
+
+}  // namespace
+}  // namespace form::test
