@@ -39,7 +39,7 @@ struct Expected {
   std::vector<int> grid_col;  // per point: column in the organized scan
 };
 
-enum class Layout { Ouster, Velodyne, Hesai, Xyz };
+enum class Layout { Ouster, Velodyne, Hesai, Xyz, OusterColumnMajor };
 
 // One sweep of a rows x cols sensor in `layout`, header stamp sec.nsec (for Velodyne the
 // header is the sweep end, as that driver stamps it). Fills `expected`.
@@ -50,6 +50,7 @@ enum class Layout { Ouster, Velodyne, Hesai, Xyz };
 //          dropped returns are omitted.
 //  Hesai: unorganized column-major, 48-byte points, timestamp f64 absolute @24, ring u16 @32.
 //  Xyz: unorganized row-major, x, y, z only (16-byte points).
+//  OusterColumnMajor: Ouster fields in one row (height 1), column by column, ring u8 @26.
 Cloud make_cloud(Layout layout, int rows, int cols, std::uint32_t sec, std::uint32_t nsec, Expected* expected);
 
 // Serializations of a Cloud as ROS 1 and as CDR (little-endian, with encapsulation header).

@@ -60,34 +60,39 @@ Cloud make_cloud(Layout layout, int rows, int cols, std::uint32_t sec, std::uint
     e.grid_row.push_back(g);
     e.grid_col.push_back(col);
   };
-  if (layout == Layout::Ouster) {
-    c.height = static_cast<std::uint32_t>(rows);
-    c.width = static_cast<std::uint32_t>(cols);
+  if (layout == Layout::Ouster || layout == Layout::OusterColumnMajor) {
+    const bool organized = layout == Layout::Ouster;
+    c.height = organized ? static_cast<std::uint32_t>(rows) : 1u;
+    c.width = static_cast<std::uint32_t>(organized ? cols : rows * cols);
     c.point_step = 48;
     c.fields = {field("x", 0, io::kFloat32),  field("y", 4, io::kFloat32),       field("z", 8, io::kFloat32),
                 field("intensity", 16, io::kFloat32), field("t", 20, io::kUint32), field("reflectivity", 24, io::kUint16),
-                field("ring", 26, io::kUint16), field("ambient", 28, io::kUint16), field("range", 32, io::kUint32)};
+                field("ring", 26, organized ? io::kUint16 : io::kUint8), field("ambient", 28, io::kUint16),
+                field("range", 32, io::kUint32)};
     c.row_step = c.width * c.point_step;
     c.data.assign(static_cast<std::size_t>(c.row_step) * c.height, 0);
-    e.rows = rows;
-    e.cols = cols;
+    e.rows = organized ? rows : 0;
+    e.cols = organized ? cols : 0;
     e.stamp = header;
-    for (int g = 0; g < rows; ++g) {
-      for (int col = 0; col < cols; ++col) {
-        const std::size_t at = (static_cast<std::size_t>(g) * cols + col) * 48;
-        const bool hit = (g * 5 + col) % 17 != 3;
-        const Eigen::Vector3f p = hit ? point_at(g, col, rows, cols) : Eigen::Vector3f::Zero();
-        const std::uint32_t t = static_cast<std::uint32_t>(col * (100000000u / cols));
-        store(c.data, at, p.x());
-        store(c.data, at + 4, p.y());
-        store(c.data, at + 8, p.z());
-        store(c.data, at + 16, 100.0f);
-        store(c.data, at + 20, t);
-        store(c.data, at + 26, static_cast<std::uint16_t>(g));
-        store(c.data, at + 32, static_cast<std::uint32_t>(p.norm() * 1000));
-        add(g, col, p);
-        e.time.push_back(t * 1e-9);
-      }
+    for (int i = 0; i < rows * cols; ++i) {
+      // Row-major grid, or column-major (all rings of a column, then the next column).
+      const int g = organized ? i / cols : i % rows;
+      const int col = organized ? i % cols : i / rows;
+      const std::size_t at = static_cast<std::size_t>(i) * 48;
+      const bool hit = (g * 5 + col) % 17 != 3;
+      const Eigen::Vector3f p = hit ? point_at(g, col, rows, cols) : Eigen::Vector3f::Zero();
+      const std::uint32_t t = static_cast<std::uint32_t>(col * (100000000u / cols));
+      store(c.data, at, p.x());
+      store(c.data, at + 4, p.y());
+      store(c.data, at + 8, p.z());
+      store(c.data, at + 16, 100.0f);
+      store(c.data, at + 20, t);
+      if (organized) store(c.data, at + 26, static_cast<std::uint16_t>(g));
+      else store(c.data, at + 26, static_cast<std::uint8_t>(g));
+      store(c.data, at + 32, static_cast<std::uint32_t>(p.norm() * 1000));
+      add(g, col, p);
+      if (!organized) e.ring.push_back(g);
+      e.time.push_back(t * 1e-9);
     }
   } else if (layout == Layout::Velodyne || layout == Layout::Hesai) {
     const bool velo = layout == Layout::Velodyne;

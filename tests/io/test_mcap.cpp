@@ -90,6 +90,7 @@ INSTANTIATE_TEST_SUITE_P(Chunks, McapTest,
                                            Case{"lz4", "cdr", Layout::Hesai, true}, Case{"", "ros1", Layout::Hesai, true},
                                            Case{"lz4", "ros1", Layout::Velodyne, true},
                                            Case{"zstd", "cdr", Layout::Xyz, false},
+                                           Case{"lz4", "cdr", Layout::OusterColumnMajor, true},
                                            Case{"lz4", "cdr", Layout::Ouster, false}));
 
 TEST(Mcap, TopicSelectionAndErrors) {

@@ -30,7 +30,7 @@ TEST_P(LayoutTest, DecodesExactly) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Drivers, LayoutTest,
-                         ::testing::Combine(::testing::Values(Layout::Ouster, Layout::Velodyne, Layout::Hesai, Layout::Xyz),
+                         ::testing::Combine(::testing::Values(Layout::Ouster, Layout::Velodyne, Layout::Hesai, Layout::Xyz, Layout::OusterColumnMajor),
                                             ::testing::Bool()));
 
 TEST(PointCloud2, DriverTimeConventions) {

@@ -93,6 +93,7 @@ INSTANTIATE_TEST_SUITE_P(
     ::testing::Values(Case{"none", Layout::Ouster, true}, Case{"bz2", Layout::Ouster, true}, Case{"lz4", Layout::Ouster, true},
                       Case{"none", Layout::Velodyne, true}, Case{"lz4", Layout::Velodyne, true},
                       Case{"bz2", Layout::Hesai, true}, Case{"lz4", Layout::Hesai, true}, Case{"none", Layout::Xyz, true},
+                      Case{"bz2", Layout::OusterColumnMajor, true},
                       Case{"lz4", Layout::Ouster, false}, Case{"bz2", Layout::Velodyne, false}));
 
 TEST(Ros1Bag, MessagesComeInRecordTimeOrder) {
