@@ -59,8 +59,10 @@ class SceneBuilder {
 };
 
 // Object kits shared by the generators (all stand on the terrain).
+// `facade` = +1 / -1: the face at local +y / -y looks onto a street and may get pilasters
+// (vertical ribs, as real facades have; they give a LiDAR edges along the street); 0 = none.
 std::vector<Primitive> make_building(const SceneBuilder& b, const Eigen::Vector2d& center, double yaw, double front,
-                                     double depth, double height, Rng& rng);
+                                     double depth, double height, Rng& rng, double facade = 0.0);
 std::vector<Primitive> make_tree(const SceneBuilder& b, const Eigen::Vector2d& xy, double trunk_radius,
                                  double trunk_height, double canopy_radius, Rng& rng);
 std::vector<Primitive> make_car(const SceneBuilder& b, const Eigen::Vector2d& xy, double yaw);

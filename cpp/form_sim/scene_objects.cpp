@@ -19,7 +19,7 @@ Primitive standing_box(const Eigen::Vector2d& xy, double half_x, double half_y, 
 }  // namespace
 
 std::vector<Primitive> make_building(const SceneBuilder& b, const Eigen::Vector2d& center, double yaw, double front,
-                                     double depth, double height, Rng& rng) {
+                                     double depth, double height, Rng& rng, double facade) {
   const double base = b.lowest_ground(center, 0.5 * front, 0.5 * depth, yaw) - 1.0;
   const double top = b.ground(center) + height;
   std::vector<Primitive> parts = {standing_box(center, 0.5 * front, 0.5 * depth, base, top, yaw)};
@@ -27,6 +27,14 @@ std::vector<Primitive> make_building(const SceneBuilder& b, const Eigen::Vector2
     const double f = front * rng.uniform(0.3, 0.7), d = depth * rng.uniform(0.3, 0.7);
     const Eigen::Vector2d off = rotate({rng.uniform(-0.5, 0.5) * (front - f), rng.uniform(-0.5, 0.5) * (depth - d)}, yaw);
     parts.push_back(standing_box(center + off, 0.5 * f, 0.5 * d, top - 0.5, top + rng.uniform(2.0, 8.0), yaw));
+  }
+  if (facade != 0.0 && rng.bernoulli(0.6)) {
+    const double spacing = rng.uniform(3.0, 6.0), rib = rng.uniform(0.2, 0.4), out = rng.uniform(0.15, 0.35);
+    const double rib_top = top - rng.uniform(0.0, 0.5 * height);
+    for (double x = -0.5 * front + 0.5 * spacing; x < 0.5 * front - rib; x += spacing) {
+      const Eigen::Vector2d at = center + rotate({x, facade * (0.5 * depth + 0.5 * out)}, yaw);
+      parts.push_back(standing_box(at, rib, 0.5 * out + 0.05, base, rib_top, yaw));
+    }
   }
   if (rng.bernoulli(0.3)) {  // a wing, so that the outline is not always a rectangle
     const double f = front * rng.uniform(0.3, 0.6), d = depth * rng.uniform(0.4, 0.8);

@@ -33,7 +33,7 @@ void populate_urban(SceneBuilder& b, Rng& rng) {
       const double setback = rng.uniform(8.0, 13.0);
       const double sc = s + 0.5 * front;
       b.add(make_building(b, b.at(sc, side * (setback + 0.5 * depth)), b.heading(sc) + rng.uniform(-0.05, 0.05),
-                          front, depth, rng.uniform(5.0, 25.0), rng));
+                          front, depth, rng.uniform(5.0, 25.0), rng, -side));
       s += front + rng.uniform(1.0, 12.0);
     }
     // Parked cars along the kerb.
