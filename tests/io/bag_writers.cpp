@@ -308,6 +308,7 @@ void write_ros2_bag(const std::string& dir, const std::vector<TestTopic>& topics
   auto exec = [&](const char* sql) {
     if (sqlite3_exec(db, sql, nullptr, nullptr, nullptr) != SQLITE_OK) throw std::runtime_error(sqlite3_errmsg(db));
   };
+  exec("PRAGMA synchronous=OFF; BEGIN;");  // one transaction: no fsync per insert
   exec("CREATE TABLE schema(schema_version INTEGER PRIMARY KEY, ros_distro TEXT NOT NULL);"
        "INSERT INTO schema VALUES (3, 'humble');"
        "CREATE TABLE topics(id INTEGER PRIMARY KEY, name TEXT NOT NULL, type TEXT NOT NULL,"
@@ -337,6 +338,7 @@ void write_ros2_bag(const std::string& dir, const std::vector<TestTopic>& topics
     ++total;
   }
   sqlite3_finalize(st);
+  exec("COMMIT;");
   sqlite3_close(db);
 
   std::ofstream y(dir + "/metadata.yaml");

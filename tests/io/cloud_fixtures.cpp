@@ -223,6 +223,7 @@ std::vector<std::uint8_t> read_bytes(const std::string& path) {
 }
 
 void write_bytes(const std::string& path, const std::vector<std::uint8_t>& bytes) {
+  fs::remove(path);  // a fresh file: truncating one in place makes ext4 flush it on close (slow loops)
   std::ofstream out(path, std::ios::binary | std::ios::trunc);
   out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
 }
