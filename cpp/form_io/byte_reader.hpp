@@ -99,10 +99,11 @@ class ByteReader {
 // Random-access reads from a file with the same bounded-error style.
 class BinaryFile {
  public:
-  explicit BinaryFile(const std::string& path) : path_(path) {
-    if (std::filesystem::is_directory(path)) throw Error(path + ": is a folder, expected a file");
+  // `name` (default: path) is what error messages and path() call the file.
+  explicit BinaryFile(const std::string& path, const std::string& name = "") : path_(name.empty() ? path : name) {
+    if (std::filesystem::is_directory(path)) throw Error(path_ + ": is a folder, expected a file");
     in_.open(path, std::ios::binary);
-    if (!in_) throw Error(path + ": cannot open file");
+    if (!in_) throw Error(path_ + ": cannot open file");
     in_.seekg(0, std::ios::end);
     size_ = static_cast<std::uint64_t>(in_.tellg());
   }

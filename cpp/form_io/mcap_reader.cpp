@@ -44,7 +44,7 @@ std::uint32_t crc32(const std::uint8_t* data, std::size_t size) {
   return c ^ 0xFFFFFFFFu;
 }
 
-McapReader::McapReader(const std::string& path) : file_(path) { index_file(); }
+McapReader::McapReader(const std::string& path, const std::string& name) : file_(path, name) { index_file(); }
 
 void McapReader::handle_record(std::uint8_t op, ByteReader& r, std::int64_t chunk, std::uint64_t offset,
                                bool add_messages, const std::string& where) {

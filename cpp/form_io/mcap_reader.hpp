@@ -21,7 +21,8 @@ std::uint32_t crc32(const std::uint8_t* data, std::size_t size);
 class McapReader {
  public:
   // Throws form::Error naming the file on bad magic, a truncated or malformed record.
-  explicit McapReader(const std::string& path);
+  // `name` (default: path) is what error messages call the file.
+  explicit McapReader(const std::string& path, const std::string& name = "");
 
   const std::string& path() const { return file_.path(); }
   std::vector<BagTopic> topics() const;

@@ -5,6 +5,7 @@
 #include <zstd.h>
 
 #include <algorithm>
+#include <cstdint>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -49,7 +50,7 @@ void query(const std::string& path, sqlite3* db, const char* sql, F&& row, std::
 }
 
 // sqlite reads missing pages of a cut file as zeros; the header's page count catches it.
-void check_not_truncated(const std::string& path) {
+void check_not_truncated(const std::string& path, const std::string& name) {
   std::ifstream in(path, std::ios::binary);
   unsigned char h[100] = {};
   if (!in.read(reinterpret_cast<char*>(h), sizeof(h))) return;  // sqlite reports short files itself
@@ -60,7 +61,7 @@ void check_not_truncated(const std::string& path) {
   if (pages == 0 || be32(24) != be32(92) || fs::exists(path + "-wal")) return;  // size field not valid
   const std::uint64_t want = std::uint64_t{pages} * page, have = fs::file_size(path);
   if (have < want) {
-    throw Error(path + ": truncated sqlite3 file (" + std::to_string(have) + " bytes, header says " + std::to_string(pages) +
+    throw Error(name + ": truncated sqlite3 file (" + std::to_string(have) + " bytes, header says " + std::to_string(pages) +
                 " pages of " + std::to_string(page) + " = " + std::to_string(want) + ")");
   }
 }
@@ -72,14 +73,15 @@ std::string column_text(sqlite3_stmt* st, int i) {
 
 }  // namespace
 
-Db3File::Db3File(const std::string& path) : path_(path), impl_(std::make_unique<Impl>()) {
-  if (!fs::is_regular_file(path)) throw Error(path + ": no such file");
-  check_not_truncated(path);
+Db3File::Db3File(const std::string& path, const std::string& name)
+    : path_(name.empty() ? path : name), impl_(std::make_unique<Impl>()) {
+  if (!fs::is_regular_file(path)) throw Error(path_ + ": no such file");
+  check_not_truncated(path, path_);
   if (sqlite3_open_v2(path.c_str(), &impl_->db, SQLITE_OPEN_READONLY, nullptr) != SQLITE_OK) {
     const std::string msg = impl_->db ? sqlite3_errmsg(impl_->db) : "out of memory";
     sqlite3_close(impl_->db);
     impl_->db = nullptr;
-    throw Error(path + ": cannot open as sqlite3: " + msg);
+    throw Error(path_ + ": cannot open as sqlite3: " + msg);
   }
   try {
     std::map<std::int64_t, BagTopic> by_id;
@@ -149,6 +151,13 @@ bool Db3File::next(BagMessage& message) {
 struct Ros2Bag::Part {
   std::unique_ptr<Db3File> db3;
   std::unique_ptr<McapReader> mcap;
+  fs::path temp;  // inflated copy of a file-compressed storage file, removed with the part
+  ~Part() {
+    db3.reset();
+    mcap.reset();
+    std::error_code ec;
+    if (!temp.empty()) fs::remove(temp, ec);
+  }
   std::vector<BagTopic> topics() const { return db3 ? db3->topics() : mcap->topics(); }
   void select(const std::string& t) { db3 ? db3->select(t) : mcap->select(t); }
   bool next(BagMessage& m) { return db3 ? db3->next(m) : mcap->next(m); }
@@ -157,13 +166,48 @@ struct Ros2Bag::Part {
 
 namespace {
 
+// compression_mode: file stores each storage file as one zstd stream (NAME.db3.zstd);
+// sqlite needs a real file, so it is inflated into the temp folder, streaming.
+void inflate_zstd_file(const fs::path& from, const fs::path& to) {
+  std::ifstream in(from, std::ios::binary);
+  if (!in) throw Error(from.string() + ": cannot open file");
+  std::ofstream out(to, std::ios::binary | std::ios::trunc);
+  if (!out) throw Error(to.string() + ": cannot create the decompressed copy of " + from.string());
+  std::unique_ptr<ZSTD_DStream, decltype(&ZSTD_freeDStream)> z(ZSTD_createDStream(), ZSTD_freeDStream);
+  ZSTD_initDStream(z.get());
+  std::vector<char> ibuf(ZSTD_DStreamInSize()), obuf(ZSTD_DStreamOutSize());
+  std::size_t last = 1;  // 0 once a frame is complete
+  bool any = false;
+  while (in) {
+    in.read(ibuf.data(), static_cast<std::streamsize>(ibuf.size()));
+    ZSTD_inBuffer input{ibuf.data(), static_cast<std::size_t>(in.gcount()), 0};
+    any = any || input.size > 0;
+    while (input.pos < input.size) {
+      ZSTD_outBuffer output{obuf.data(), obuf.size(), 0};
+      last = ZSTD_decompressStream(z.get(), &output, &input);
+      if (ZSTD_isError(last)) throw Error(from.string() + ": corrupt zstd data (" + ZSTD_getErrorName(last) + ")");
+      out.write(obuf.data(), static_cast<std::streamsize>(output.pos));
+    }
+  }
+  if (!any || last != 0) throw Error(from.string() + ": truncated zstd stream");
+  if (!out.flush()) throw Error(to.string() + ": write failed (disk full?)");
+}
+
 std::unique_ptr<Ros2Bag::Part> open_part(const fs::path& file) {
   auto part = std::make_unique<Ros2Bag::Part>();
-  const std::string ext = file.extension().string();
-  if (ext == ".db3") part->db3 = std::make_unique<Db3File>(file.string());
-  else if (ext == ".mcap") part->mcap = std::make_unique<McapReader>(file.string());
-  else if (ext == ".zstd") throw Error(file.string() + ": file-compressed ROS 2 bags are not supported; run `ros2 bag decompress` first");
-  else throw Error(file.string() + ": unknown ROS 2 storage file (expected .db3 or .mcap)");
+  fs::path storage = file;
+  if (file.extension() == ".zstd") {
+    if (!fs::is_regular_file(file)) throw Error(file.string() + ": no such file");
+    storage = file.stem();  // e.g. bag_0.db3
+    part->temp = fs::temp_directory_path() /
+                 ("form-" + std::to_string(reinterpret_cast<std::uintptr_t>(part.get())) + "-" + storage.filename().string());
+    inflate_zstd_file(file, part->temp);
+    storage = part->temp;
+  }
+  const std::string ext = storage.extension().string();
+  if (ext == ".db3") part->db3 = std::make_unique<Db3File>(storage.string(), file.string());
+  else if (ext == ".mcap") part->mcap = std::make_unique<McapReader>(storage.string(), file.string());
+  else throw Error(file.string() + ": unknown ROS 2 storage file (expected .db3, .mcap or either + .zstd)");
   return part;
 }
 
@@ -199,7 +243,7 @@ Ros2Bag::Ros2Bag(const std::string& path) : path_(path) {
       if (!mode.empty() && mode != "NONE") {
         if (format != "zstd") throw Error(where + ": unsupported compression_format '" + format + "'");
         if (mode == "MESSAGE" || mode == "message") zstd_messages_ = true;
-        else throw Error(where + ": file-compressed ROS 2 bags are not supported; run `ros2 bag decompress` first");
+        else if (mode != "FILE" && mode != "file") throw Error(where + ": unsupported compression_mode '" + mode + "'");
       }
       const YAML::Node rel = info["relative_file_paths"];
       if (!rel || !rel.IsSequence() || rel.size() == 0) throw Error(where + ": no relative_file_paths");

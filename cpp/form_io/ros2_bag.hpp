@@ -2,7 +2,8 @@
 // ROS 2 bag reader: a bag folder with metadata.yaml naming its files (sqlite3 .db3 or
 // .mcap), or one .db3 / metadata.yaml directly. Split bags are read file by file in the
 // order metadata.yaml lists them; within a file messages come in timestamp order.
-// Per-message zstd compression (compression_mode: message) is undone on the fly.
+// zstd compression is undone: per message (compression_mode: message) on the fly, per
+// file (compression_mode: file, NAME.db3.zstd) by inflating into the temp folder.
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -15,7 +16,8 @@ namespace form::io {
 // One sqlite3 .db3 file (tables topics and messages, as rosbag2_storage_default_plugins writes).
 class Db3File {
  public:
-  explicit Db3File(const std::string& path);  // throws form::Error naming the file
+  // Throws form::Error naming the file (`name`, default: path).
+  explicit Db3File(const std::string& path, const std::string& name = "");
   ~Db3File();
   Db3File(const Db3File&) = delete;
   Db3File& operator=(const Db3File&) = delete;

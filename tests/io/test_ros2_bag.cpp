@@ -2,9 +2,12 @@
 // PointCloud2 in each driver layout, per-message zstd, path forms, corrupt inputs.
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <functional>
+
+#include <zstd.h>
 
 #include "form/error.hpp"
 #include "form_io/bag_sources.hpp"
@@ -115,9 +118,61 @@ TEST(Ros2Bag, BadFoldersAndMetadata) {
   EXPECT_NE(error_of([&] { io::Ros2Bag b(dir); }).find("no rosbag2_bagfile_information"), std::string::npos);
   std::ofstream(dir + "/metadata.yaml") << "rosbag2_bagfile_information:\n  compression_mode: FILE\n"
                                         << "  compression_format: zstd\n  relative_file_paths: [bag_0.db3.zstd]\n";
-  EXPECT_NE(error_of([&] { io::Ros2Bag b(dir); }).find("ros2 bag decompress"), std::string::npos);
+  EXPECT_NE(error_of([&] { io::Ros2Bag b(dir); }).find("bag_0.db3.zstd: no such file"), std::string::npos);
+  std::ofstream(dir + "/metadata.yaml") << "rosbag2_bagfile_information:\n  compression_mode: FILE\n"
+                                        << "  compression_format: bz2\n  relative_file_paths: [bag_0.db3.bz2]\n";
+  EXPECT_NE(error_of([&] { io::Ros2Bag b(dir); }).find("unsupported compression_format 'bz2'"), std::string::npos);
   std::ofstream(dir + "/metadata.yaml") << "rosbag2_bagfile_information:\n  relative_file_paths: [missing.db3]\n";
   EXPECT_NE(error_of([&] { io::Ros2Bag b(dir); }).find("missing.db3: no such file"), std::string::npos);
+}
+
+// compression_mode: file — the .db3 is one zstd stream; it is inflated to a temp file
+// that disappears with the source. A cut stream is an error naming the .zstd file.
+TEST(Ros2Bag, FileCompressedBag) {
+  const std::string dir = temp_dir("ros2_filezstd");
+  std::vector<Expected> expected;
+  write_ros2_bag(dir, {cloud_topic("/points", Layout::Velodyne, 16, 64, 3, true, &expected)});
+  const std::vector<std::uint8_t> db = read_bytes(dir + "/bag_0.db3");
+  std::vector<std::uint8_t> packed(ZSTD_compressBound(db.size()));
+  packed.resize(ZSTD_compress(packed.data(), packed.size(), db.data(), db.size(), 3));
+  std::filesystem::remove(dir + "/bag_0.db3");
+  write_bytes(dir + "/bag_0.db3.zstd", packed);
+  std::ofstream(dir + "/metadata.yaml") << "rosbag2_bagfile_information:\n  storage_identifier: sqlite3\n"
+                                        << "  compression_format: zstd\n  compression_mode: FILE\n"
+                                        << "  relative_file_paths:\n    - bag_0.db3.zstd\n";
+  // A private temp folder, so concurrent runs cannot disturb the count.
+  const std::string tmp = temp_dir("ros2_filezstd_tmp");
+  const char* old_tmpdir = std::getenv("TMPDIR");
+  const bool had_tmpdir = old_tmpdir != nullptr;
+  const std::string saved = had_tmpdir ? old_tmpdir : "";
+  setenv("TMPDIR", tmp.c_str(), 1);
+  auto temp_files = [&] {
+    int n = 0;
+    for (const auto& e : std::filesystem::directory_iterator(tmp)) n += e.path().filename().string().rfind("form-", 0) == 0;
+    return n;
+  };
+  const int before = 0;
+  EXPECT_EQ(temp_files(), 0);
+  {
+    io::SourceOptions options;
+    options.rows = 16;
+    options.cols = 64;
+    auto source = io::open_ros2_source(dir, options);
+    EXPECT_EQ(temp_files(), before + 1);
+    for (int k = 0; k < 3; ++k) {
+      const auto frame = source->next();
+      ASSERT_TRUE(frame);
+      EXPECT_TRUE(same_frame(*frame, expected[static_cast<std::size_t>(k)], true));
+      EXPECT_NE(frame->origin.find("bag_0.db3.zstd message"), std::string::npos) << frame->origin;
+    }
+  }
+  EXPECT_EQ(temp_files(), before);
+  packed.resize(packed.size() / 2);
+  write_bytes(dir + "/bag_0.db3.zstd", packed);
+  EXPECT_NE(error_of([&] { io::Ros2Bag b(dir); }).find(dir + "/bag_0.db3.zstd: truncated zstd stream"), std::string::npos);
+  EXPECT_EQ(temp_files(), before);
+  if (had_tmpdir) setenv("TMPDIR", saved.c_str(), 1);
+  else unsetenv("TMPDIR");
 }
 
 TEST(Ros2Bag, CorruptAndTruncatedDb3) {
