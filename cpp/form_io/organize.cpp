@@ -131,6 +131,7 @@ form::Scan organize(const RawCloud& cloud, const OrganizeOptions& options) {
       max_ring = std::max(max_ring, r);
     }
     if (rows <= 0) rows = max_ring + 1;
+    if (rows > 4096) fail(cloud, "implausible number of rows " + std::to_string(rows) + " (ring field corrupt?)");
     if (max_ring >= rows) fail(cloud, "ring " + std::to_string(max_ring) + " out of range for " + std::to_string(rows) + " rows");
     const std::vector<int> ring_row = rows_by_elevation(cloud, keep, rows);
     for (size_t i = 0; i < n; ++i) row[i] = ring_row[static_cast<size_t>(cloud.ring[i])];
@@ -226,7 +227,9 @@ form::Scan organize(const RawCloud& cloud, const OrganizeOptions& options) {
       col[i] = std::min(cols - 1, static_cast<int>(a / kTwoPi * cols));
     }
   }
-  if (cols > 65536) fail(cloud, "implausible number of columns " + std::to_string(cols));
+  if (cols > 65536 || static_cast<size_t>(rows) * static_cast<size_t>(cols) > (size_t{1} << 24)) {
+    fail(cloud, "implausible grid " + std::to_string(rows) + " x " + std::to_string(cols));
+  }
 
   // ---- scatter; a cell hit twice keeps the closest point
   const size_t cells = static_cast<size_t>(rows) * static_cast<size_t>(cols);
