@@ -29,7 +29,7 @@ inline bool is_pointcloud2_type(const std::string& type) {
 }
 
 // The topic to read: `wanted` when given (a leading '/' may differ; it must be a
-// PointCloud2 topic), else the bag's only PointCloud2 topic. Throws form::Error naming
+// PointCloud2 topic), else the bag's only PointCloud2 topic (or the only one with messages). Throws form::Error naming
 // `file` and listing the topics found when there is none, or several to choose from.
 std::string choose_pointcloud_topic(const std::vector<BagTopic>& topics, const std::string& wanted,
                                     const std::string& file);

@@ -51,7 +51,11 @@ std::string choose_pointcloud_topic(const std::vector<BagTopic>& topics, const s
   if (clouds.empty()) {
     throw Error("no sensor_msgs/PointCloud2 topic in " + file + " (topics: " + join_topics(topics, false) + ")");
   }
-  if (clouds.size() > 1) {
+  if (clouds.size() > 1) {  // topics declared but never published do not count
+    std::vector<std::string> used;
+    for (const BagTopic& t : topics)
+      if (is_pointcloud2_type(t.type) && t.count > 0) used.push_back(t.name);
+    if (used.size() == 1) return used.front();
     throw Error(file + ": several PointCloud2 topics (" + join_topics(topics, true) + "); choose one with --topic");
   }
   return clouds.front();

@@ -104,6 +104,12 @@ TEST(Mcap, TopicSelectionAndErrors) {
   o.topic = "/b/points";  // ROS 2 topics may lack the leading '/'
   EXPECT_EQ(drain(*io::open_mcap_source(path, o)), 1);
 
+  // A declared but empty PointCloud2 topic does not make the choice ambiguous.
+  const std::string one_used = dir + "/one_used.mcap";
+  write_mcap(one_used, {cloud_topic("a/points", Layout::Xyz, 4, 8, 2, true), cloud_topic("b/points", Layout::Xyz, 4, 8, 0, true)},
+             "lz4");
+  EXPECT_EQ(drain(*io::open_mcap_source(one_used, io::SourceOptions{})), 2);
+
   const std::string none = dir + "/none.mcap";
   write_mcap(none, {TestTopic{"/imu", "sensor_msgs/msg/Imu", {{5, {1}}}}}, "");
   err = error_of([&] { io::open_mcap_source(none, io::SourceOptions{}); });
