@@ -11,5 +11,6 @@ void add_eval_command(CLI::App& app);
 void add_run_command(CLI::App& app);
 void add_demo_command(CLI::App& app);
 void add_config_command(CLI::App& app);
+void add_report_command(CLI::App& app);
 
 }  // namespace form::cli

@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
   form::cli::add_simulate_command(app);
   form::cli::add_eval_command(app);
   form::cli::add_config_command(app);
+  form::cli::add_report_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
