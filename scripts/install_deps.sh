@@ -5,7 +5,9 @@ PKGS=(build-essential cmake pkg-config
       libeigen3-dev libtbb-dev robin-map-dev
       libgtest-dev libgmock-dev libbenchmark-dev
       libyaml-cpp-dev libcli11-dev libfmt-dev
-      liblz4-dev libzstd-dev libbz2-dev libsqlite3-dev libpcap-dev nlohmann-json3-dev)
+      liblz4-dev libzstd-dev libbz2-dev libsqlite3-dev libpcap-dev nlohmann-json3-dev
+      pybind11-dev python3-dev python3-numpy python3-pytest
+      chromium)  # headless browser for the `form report` page test
 missing=()
 for p in "${PKGS[@]}"; do
   dpkg -s "$p" >/dev/null 2>&1 || missing+=("$p")
