@@ -64,7 +64,7 @@ void add_report_command(CLI::App& app) {
       "The page has no external references (inline CSS, SVG and script): open it offline or mail it.\n"
       "Without ground truth the error plots are left out; without map.ply the map preview.\n\n"
       "Examples:\n"
-      "  form simulate --duration 20 -o sim/ && form run sim/ -o run/ --map\n"
+      "  form simulate --duration 20 --out sim/ && form run sim/ -o run/ --map\n"
       "  form report run/ --ground-truth sim/ground_truth.tum -o run.html\n"
       "  form report results/form/* results/kiss/* -o all.html --title 'Newer College'\n"
       "  form demo -o demo/ && form report demo/* -o demo.html");

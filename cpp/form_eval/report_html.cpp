@@ -15,7 +15,7 @@ h1{font-size:22px;margin:8px 0}h2{font-size:18px;margin:28px 0 8px;border-bottom
 h3{font-size:15px;margin:16px 0 6px}
 nav a{margin-right:14px;color:#1f5fa0}
 .note{color:#555;font-size:13px}
-.plots{display:flex;flex-wrap:wrap;gap:12px}
+.plots{display:flex;flex-wrap:wrap;gap:12px;align-items:flex-start}
 svg.plot{background:#fff;border:1px solid #ddd;max-width:100%;height:auto}
 table.summary{border-collapse:collapse;font-size:13px;background:#fff}
 table.summary th,table.summary td{border:1px solid #ccc;padding:3px 8px;text-align:right}

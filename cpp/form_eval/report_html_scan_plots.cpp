@@ -23,6 +23,8 @@ std::string timing_plot(const RunFolder& run, const RunMetrics& metrics, std::si
   plot.title = fmt::format("{}: time per scan", run.name);
   plot.x_label = "scan";
   plot.y_label = "time [ms]";
+  plot.width = 680;
+  plot.legend_outside = true;
   const std::vector<double>& x = column(run, "scan");
   std::vector<double> base(x.size(), 0.0);
   for (std::size_t k = 0; k < stages.size(); ++k) {
@@ -68,6 +70,8 @@ std::string features_plot(const RunFolder& run, std::size_t index) {
   plot.title = fmt::format("{}: features and matches per scan", run.name);
   plot.x_label = "scan";
   plot.y_label = "count";
+  plot.width = 680;
+  plot.legend_outside = true;
   for (std::size_t k = 0; k < lines.size(); ++k) {
     Series s;
     s.name = std::get<1>(lines[k]);
@@ -90,8 +94,10 @@ std::string map_plot(const RunFolder& run, std::size_t index) {
   plot.x_label = "x [m]";
   plot.y_label = "y [m]";
   plot.equal_aspect = true;
-  plot.width = 720;
-  plot.height = 560;
+  plot.width = 900;
+  plot.height = 320;
+  plot.legend_outside = true;
+  plot.max_height = 760;
   Series planar, point;
   planar.name = "planar";
   planar.color = "#4c78a8";

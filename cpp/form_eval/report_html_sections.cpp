@@ -70,6 +70,8 @@ std::string success_plot(const std::map<std::string, std::vector<const RunMetric
   plot.x_label = drift ? "RTE_30 threshold [m]" : "RTE_1 threshold [m]";
   plot.y_label = "share of runs below threshold [%]";
   plot.x_range = AxisRange{0.0, x_max};
+  plot.width = 680;
+  plot.legend_outside = true;
   plot.y_range = AxisRange{0.0, 105.0};
   std::size_t k = 0;
   for (const auto& [name, runs] : groups) {
@@ -134,6 +136,8 @@ std::string trajectory_plots(const RunFolder& run, const RunMetrics& metrics, st
     plot.x_label = view == View::Top ? "x [m]" : "distance along path [m]";
     plot.y_label = view == View::Top ? "y [m]" : "z [m]";
     plot.equal_aspect = view == View::Top;
+    plot.height = view == View::Top ? 280 : 360;
+    if (view == View::Top) plot.max_height = 560;
     if (run.ground_truth) {
       // Estimates moved into the ground-truth frame (first matched poses equal).
       Series gt = trajectory_series(*run.ground_truth, "ground truth", kGtColor, view);
@@ -157,7 +161,8 @@ std::string rte_window_plot(const std::vector<RunFolder>& runs, const std::vecto
   plot.x_label = "window j [m]";
   plot.y_label = "RTE_j translation [m]";
   plot.log_x = true;
-  plot.width = 720;
+  plot.legend_outside = true;
+  plot.width = 820;
   plot.height = 400;
   for (std::size_t i = 0; i < runs.size(); ++i) {
     for (const auto* e : {&metrics[i].smoothed, &metrics[i].causal}) {

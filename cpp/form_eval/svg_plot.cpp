@@ -16,6 +16,7 @@ constexpr double kLeft = 64, kRight = 16, kTop = 30, kBottom = 46;
 
 struct Frame {
   double left = kLeft, top = kTop, w = 0, h = 0;
+  int height = 0;  // of the whole <svg>: plot.height, or fitted to the data (max_height)
   AxisRange x, y;
   bool log_x = false;
   double px(double v) const {
@@ -43,11 +44,33 @@ void check(const PlotSpec& plot) {
   }
 }
 
+// Size of the legend box [px]; zero without named series.
+std::pair<double, double> legend_size(const PlotSpec& plot) {
+  std::size_t longest = 0, entries = 0;
+  for (const Series& s : plot.series) {
+    if (s.name.empty()) continue;
+    longest = std::max(longest, s.name.size());
+    ++entries;
+  }
+  if (!plot.legend || entries == 0) return {0.0, 0.0};
+  return {34 + 6.2 * static_cast<double>(longest), 8 + 16 * static_cast<double>(entries)};
+}
+
+// Range of non-negative data (counts, times) starts at 0 instead of a padded negative.
+AxisRange padded(const std::vector<double>& values, double pad) {
+  AxisRange r = data_range(values, pad);
+  const AxisRange raw = data_range(values);
+  if (raw.lo >= 0.0 && r.lo < 0.0 && !values.empty()) r.lo = 0.0;
+  return r;
+}
+
 // Data ranges of both axes: fixed, fitted to nice numbers, or stretched to equal scales.
 Frame fit_frame(const PlotSpec& plot) {
   Frame f;
-  f.w = plot.width - kLeft - kRight;
+  const double legend_w = plot.legend_outside ? legend_size(plot).first : 0.0;
+  f.w = plot.width - kLeft - kRight - (legend_w > 0 ? legend_w + 10 : 0.0);
   f.h = plot.height - kTop - kBottom;
+  f.height = plot.height;
   f.log_x = plot.log_x;
   std::vector<double> xs, ys;
   for (const Series& s : plot.series) {
@@ -64,7 +87,13 @@ Frame fit_frame(const PlotSpec& plot) {
   } else {
     f.x = plot.equal_aspect ? data_range(xs, 0.04) : nice_range(data_range(xs), static_cast<int>(f.w / 90));
   }
-  f.y = plot.equal_aspect ? data_range(ys, 0.04) : nice_range(data_range(ys, 0.02), static_cast<int>(f.h / 50));
+  f.y = plot.equal_aspect ? data_range(ys, 0.04) : nice_range(padded(ys, 0.02), static_cast<int>(f.h / 50));
+  if (plot.equal_aspect && plot.max_height > 0) {
+    // As tall as the data needs at the full width, within [plot.height, max_height].
+    const double wanted = f.w * (f.y.hi - f.y.lo) / (f.x.hi - f.x.lo);
+    f.h = std::clamp(wanted, plot.height - kTop - kBottom, std::max(plot.max_height, plot.height) - kTop - kBottom);
+    f.height = static_cast<int>(std::lround(f.h + kTop + kBottom));
+  }
   if (plot.equal_aspect && !plot.log_x) {
     // The larger of the two scales wins; the other axis is widened about its centre.
     const double scale = std::max((f.x.hi - f.x.lo) / f.w, (f.y.hi - f.y.lo) / f.h);
@@ -168,15 +197,11 @@ void series_body(const Series& s, const Frame& f, std::string& out) {
 }
 
 void legend(const PlotSpec& plot, const Frame& f, std::string& out) {
-  std::size_t longest = 0, entries = 0;
-  for (const Series& s : plot.series) {
-    if (s.name.empty()) continue;
-    longest = std::max(longest, s.name.size());
-    ++entries;
-  }
-  if (!plot.legend || entries == 0) return;
-  const double w = 34 + 6.2 * static_cast<double>(longest), h = 8 + 16 * static_cast<double>(entries);
-  const double x = f.left + f.w - w - 6, y = f.top + 6;
+  const auto [w, h] = legend_size(plot);
+  if (w == 0.0) return;
+  // Inside the top-right corner, or right of the plot area when it would hide dense data.
+  const double x = plot.legend_outside ? f.left + f.w + 10 : f.left + f.w - w - 6;
+  const double y = plot.legend_outside ? f.top : f.top + 6;
   out += fmt::format("<g class=\"legend\" font-size=\"11\"><rect x=\"{:.1f}\" y=\"{:.1f}\" width=\"{:.1f}\" "
                      "height=\"{:.1f}\" fill=\"#fff\" fill-opacity=\"0.85\" stroke=\"#ccc\"/>",
                      x, y, w, h);
@@ -204,9 +229,9 @@ std::string render_svg(const PlotSpec& plot) {
       "<svg id=\"{0}\" class=\"plot\" xmlns=\"http://www.w3.org/2000/svg\" width=\"{1}\" height=\"{2}\" "
       "viewBox=\"0 0 {1} {2}\" font-family=\"sans-serif\" data-x-lo=\"{3}\" data-x-hi=\"{4}\" data-y-lo=\"{5}\" "
       "data-y-hi=\"{6}\" data-left=\"{7}\" data-top=\"{8}\" data-w=\"{9}\" data-h=\"{10}\" data-log-x=\"{11}\">",
-      plot.id, plot.width, plot.height, f.x.lo, f.x.hi, f.y.lo, f.y.hi, f.left, f.top, f.w, f.h, plot.log_x ? 1 : 0);
+      plot.id, plot.width, f.height, f.x.lo, f.x.hi, f.y.lo, f.y.hi, f.left, f.top, f.w, f.h, plot.log_x ? 1 : 0);
   out += fmt::format("<title>{}</title>", xml_escape(plot.title));
-  out += fmt::format("<rect width=\"{}\" height=\"{}\" fill=\"#fff\"/>", plot.width, plot.height);
+  out += fmt::format("<rect width=\"{}\" height=\"{}\" fill=\"#fff\"/>", plot.width, f.height);
   out += fmt::format("<text class=\"title\" x=\"{:.1f}\" y=\"19\" text-anchor=\"middle\" font-size=\"13\" "
                      "font-weight=\"bold\" fill=\"#222\">{}</text>",
                      plot.width / 2.0, xml_escape(plot.title));

@@ -40,7 +40,9 @@ struct PlotSpec {
   bool equal_aspect = false;  // one data unit is as long on both axes (maps, trajectories)
   bool log_x = false;         // logarithmic x axis (all x must be > 0)
   std::optional<AxisRange> x_range, y_range;  // fixed ranges instead of fitting the data
+  int max_height = 0;         // equal_aspect: grow the height up to this to fill the width (0 = fixed)
   bool legend = true;
+  bool legend_outside = false;  // legend right of the plot area (the area gets narrower)
   std::vector<Series> series;
 };
 

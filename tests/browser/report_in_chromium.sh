@@ -39,15 +39,20 @@ run_chrome() {
 run_chrome --dump-dom "file://$WORK/report.html" >"$WORK/dom.html" || fail "chromium --dump-dom failed: $(tail -3 "$WORK/chrome.log")"
 run_chrome --screenshot="$WORK/shot.png" "file://$WORK/report.html" >/dev/null || fail "chromium --screenshot failed"
 
-# 2 runs: 2 trajectory views each, RTE over window, 2 success curves, timing and features
-# each, one map (only the full run wrote map.ply).
+if [ -n "${REPORT_KEEP:-}" ]; then
+  mkdir -p "$REPORT_KEEP"
+  cp "$WORK/report.html" "$WORK/dom.html" "$WORK/shot.png" "$REPORT_KEEP/"
+fi
+
+# 2 runs x (top view, side view, timing, features), RTE over window, 2 success curves, and
+# one map (only the full run wrote map.ply): 12 plots.
 for id in traj-top-0 traj-side-0 traj-top-1 traj-side-1 rte-window success-rte1 success-rte30 \
           timing-0 timing-1 features-0 features-1 map-0; do
   grep -q "<svg id=\"$id\"" "$WORK/dom.html" || fail "plot $id missing from the rendered page"
 done
 grep -q '<svg id="map-1"' "$WORK/dom.html" && fail "map-1 shown although the run has no map.ply"
 svgs=$(grep -o '<svg ' "$WORK/dom.html" | wc -l)
-[ "$svgs" -eq 13 ] || fail "expected 13 plots, found $svgs"
+[ "$svgs" -eq 12 ] || fail "expected 12 plots, found $svgs"
 grep -q "data-script-ran=\"$svgs\"" "$WORK/dom.html" || fail "the page script did not run (no data-script-ran=\"$svgs\")"
 wired=$(grep -o 'data-interactive="1"' "$WORK/dom.html" | wc -l)
 [ "$wired" -eq "$svgs" ] || fail "the script wired $wired of $svgs plots"
@@ -93,8 +98,4 @@ assert len(colors) >= 50, "too few colours: blank page?"
 assert dark / total > 0.02, "almost all white: plots not drawn?"
 PY
 
-if [ -n "${REPORT_KEEP:-}" ]; then
-  mkdir -p "$REPORT_KEEP"
-  cp "$WORK/report.html" "$WORK/dom.html" "$WORK/shot.png" "$REPORT_KEEP/"
-fi
 echo "report_in_chromium: ok ($svgs plots rendered, script ran)"

@@ -196,6 +196,47 @@ TEST(SvgPlot, TextIsEscapedAndBadInputThrows) {
   EXPECT_THROW(render_svg(plot), form::Error);
 }
 
+TEST(SvgPlot, NonNegativeDataStartsAtZero) {
+  PlotSpec plot;
+  plot.id = "counts";
+  Series s;
+  s.x = {0, 1, 2};
+  s.y = {0, 7000, 6500};
+  plot.series = {s};
+  const std::vector<std::string> yt = tick_labels(render_svg(plot), "y-axis");
+  ASSERT_FALSE(yt.empty());
+  EXPECT_EQ(yt.front(), "0");  // not -2000 from padding below the data
+}
+
+TEST(SvgPlot, LegendOutsideNarrowsTheAreaAndMaxHeightFitsTheData) {
+  PlotSpec plot;
+  plot.id = "wide";
+  plot.width = 600;
+  plot.legend_outside = true;
+  Series s;
+  s.name = "abcdefghij";  // legend 34 + 62 = 96 px wide
+  s.x = {0, 1};
+  s.y = {0, 1};
+  plot.series = {s};
+  const std::string svg = render_svg(plot);
+  EXPECT_NE(svg.find("data-w=\"414\""), std::string::npos);  // 600 - 64 - 16 - (96 + 10)
+  EXPECT_NE(svg.find("<g class=\"legend\" font-size=\"11\"><rect x=\"488.0\""), std::string::npos);
+
+  PlotSpec map;
+  map.id = "tall";
+  map.width = 480;   // area 400 px wide
+  map.height = 176;  // area 100 px high at least
+  map.max_height = 876;
+  map.equal_aspect = true;
+  Series square;
+  square.x = {0, 10};
+  square.y = {0, 10};
+  map.series = {square};
+  EXPECT_NE(render_svg(map).find("height=\"476\""), std::string::npos);  // area 400 x 400
+  map.max_height = 300;
+  EXPECT_NE(render_svg(map).find("height=\"300\""), std::string::npos);
+}
+
 TEST(SvgPlot, LogAxisTicksAtOneTwoFive) {
   PlotSpec plot;
   plot.id = "log";
