@@ -106,6 +106,23 @@ TEST_F(RunFolderTest, LoadsEverythingAndFindsGroundTruthInTheFolder) {
   EXPECT_TRUE(std::isnan(m.smoothed->rte.back().trans_rmse_m));  // 100 m window > 49 m path
 }
 
+TEST_F(RunFolderTest, KittiPosesTakeTheirStampsFromTheTimesFiles) {
+  const fs::path dir = root_ / "form" / "kitti";
+  make_run(dir, 1.0, false);
+  for (const char* kind : {"causal", "smoothed"}) {
+    fs::remove(dir / (std::string("poses_") + kind + ".tum"));
+    form::io::Trajectory t = line(50, 1.0);
+    for (auto& p : t) p.stamp += 100.0;
+    form::io::write_trajectory((dir / (std::string("poses_") + kind + ".txt")).string(), t,
+                               form::io::TrajectoryFormat::Kitti);
+    form::io::write_kitti_times((dir / (std::string("times_") + kind + ".txt")).string(), t);
+  }
+  const RunFolder run = load_run_folder(dir.string(), "");
+  ASSERT_EQ(run.smoothed.size(), 50u);
+  EXPECT_NEAR(run.smoothed[3].stamp, 100.3, 1e-9);
+  EXPECT_NEAR(run.causal.back().pose.translation().x(), 49.0, 1e-9);
+}
+
 TEST_F(RunFolderTest, EstimateIsMovedIntoTheGroundTruthFrame) {
   const fs::path dir = root_ / "form" / "seq1";
   form::io::Trajectory gt = line(50, 1.0);
