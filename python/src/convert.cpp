@@ -78,6 +78,7 @@ form::Scan to_scan(const ScanInput& in) {
     const float* t = in.times.is_none() ? nullptr : times.data();
     return form::make_scan(rows, cols, pts.data(), t);
   }
+  if (!(std::isfinite(in.rate_hz) && in.rate_hz > 0)) throw pyb::value_error("rate_hz: must be a positive number of sweeps per second");
   if (in.rings.is_none()) {
     throw pyb::value_error("rings: (N, 3) points need per-point ring indices (or pass an organized (rows, cols, 3) array)");
   }

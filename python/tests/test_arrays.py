@@ -54,6 +54,10 @@ def test_bad_arrays_raise_value_or_type_errors():
         form.Scan(np.ones((10, 3)), rings=np.zeros(10))
     with pytest.raises(ValueError, match="rings: index -1 at point 0"):
         form.Scan(np.ones((10, 3)), rings=-np.ones(10, int))
+    with pytest.raises(ValueError, match="rate_hz"):
+        form.Scan(np.ones((10, 3)), rings=np.zeros(10, int), rate_hz=0.0)
+    with pytest.raises(form.Error, match="ring 3 out of range for 2 rows"):
+        form.Scan(np.ones((10, 3)), rings=np.arange(10) % 4, rows=2)
     with pytest.raises(TypeError, match="points: expected an array, got None"):
         form.Scan(None)
     with pytest.raises((TypeError, ValueError)):

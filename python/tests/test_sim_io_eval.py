@@ -18,6 +18,7 @@ def test_simulator_is_deterministic_and_bounded(sim):
         form.Simulator(scene="moon")
     assert "urban" in form.scene_names() and "vlp16" in form.sensor_names()
     assert len(list(form.simulate(sensor="vlp16", duration=0.3))) == 3
+    assert [s.stamp for s in form.Simulator(sensor="vlp16", duration=0.2)] == [0.0, 0.1]  # iterable
 
 
 def test_trajectory_round_trip(tmp_path, sim):
@@ -71,3 +72,20 @@ def test_reader_reads_a_written_folder(tmp_path):
     # here: the reader's errors.
     with pytest.raises(form.Error):
         form.read_scans(tmp_path / "does-not-exist")
+
+
+def test_reader_on_shared_kitti_pcd():
+    # Real data beside the checkout (../shared); skipped when absent.
+    from pathlib import Path
+
+    folder = Path(__file__).resolve().parents[2].parent / "shared" / "data" / "kitti_raw_hdl64_154seq_first100" / "pcd"
+    if not folder.is_dir():
+        pytest.skip(f"{folder} not present")
+    src = form.read_scans(folder)
+    frames = [next(src), next(src)]
+    est = form.Estimator(form.Config(num_threads=1))
+    for f in frames:
+        assert f.points.shape[0] == 64 and f.points.shape[2] == 3 and f.points.dtype == np.float32
+        assert f.valid.sum() > 50000
+        est.register_scan(f.scan, f.stamp)
+    assert frames[1].stamp > frames[0].stamp and est.num_scans == 2
