@@ -38,18 +38,21 @@ if(FORM_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
 
-# Python bindings (python/): on by default when pybind11 and Python 3 headers are found.
-# Debian's interpreter is preferred, as NumPy and pytest come from Debian packages.
-if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
-  set(Python3_EXECUTABLE /usr/bin/python3)
-endif()
-find_package(Python3 3.8 COMPONENTS Interpreter Development.Module QUIET)
-find_package(pybind11 2.6 CONFIG QUIET)
-if(Python3_FOUND AND pybind11_FOUND)
-  option(FORM_BUILD_PYTHON "Build the Python bindings (python/)" ON)
-else()
-  option(FORM_BUILD_PYTHON "Build the Python bindings (python/)" OFF)
-endif()
-if(FORM_BUILD_PYTHON)
-  add_subdirectory(python)
+# Python bindings (python/). AUTO (default): built when pybind11 and Python 3 headers are
+# found, re-checked at every configure. Debian's interpreter is preferred, as NumPy and
+# pytest come from Debian packages.
+set(FORM_BUILD_PYTHON AUTO CACHE STRING "Build the Python bindings: AUTO (when pybind11 is found), ON or OFF")
+if(FORM_BUILD_PYTHON)  # AUTO and ON
+  if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python3_EXECUTABLE /usr/bin/python3)
+  endif()
+  find_package(Python3 3.8 COMPONENTS Interpreter Development.Module QUIET)
+  find_package(pybind11 2.6 CONFIG QUIET)
+  if(Python3_FOUND AND pybind11_FOUND)
+    add_subdirectory(python)
+  elseif(NOT FORM_BUILD_PYTHON STREQUAL "AUTO")
+    message(FATAL_ERROR "FORM_BUILD_PYTHON=ON needs pybind11 and Python 3 headers (scripts/install_deps.sh)")
+  else()
+    message(STATUS "form: Python bindings skipped (pybind11 or Python 3 headers not found)")
+  endif()
 endif()
