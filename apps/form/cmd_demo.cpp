@@ -113,7 +113,7 @@ void add_demo_command(CLI::App& app) {
   sub->add_option("--rate", args->sim.rate_hz, "sensor rate [Hz]")->capture_default_str();
   sub->add_option("--cols", args->sim.cols, "columns per sweep (0 = the sensor's default)");
   sub->add_option("--seed", args->sim.seed, "scene and noise seed")->capture_default_str();
-  sub->add_flag("!--distortion", args->sim.distortion, "disable motion distortion within a sweep");
+  sub->add_flag("--distortion,!--no-distortion", args->sim.distortion, "motion distortion within a sweep (default on)");
   sub->add_option("--ablations", args->ablations, "none, filtered, planar or all")->capture_default_str();
   sub->add_option("-c,--config", args->config_file, "YAML config for FORM (see `form config`)");
   sub->add_option("-o,--out", args->out, "also write each run's outputs under this folder");

@@ -21,6 +21,12 @@ struct Config {
   // normal's nearest point; <= 0 searches the whole scanline (the authors' choice).
   int normal_search_columns = 32;
 
+  // --- Motion compensation (beyond the paper) ---
+  // Deskew keypoints with the window's own velocity (needs per-point times), repaired
+  // once the next scan's pose is known. Off by default: it removes most of the error of
+  // fast car motion but can diverge where geometry is weak (README, measurements).
+  bool deskew = false;
+
   // --- Sensor ---
   double min_range = 1.0;    // [m], returns closer than this are invalid
   double max_range = 100.0;  // [m]
@@ -32,7 +38,11 @@ struct Config {
 
   // --- Smoothing ---
   bool disable_smoothing = false;  // ablation: filter, only the current pose is estimated
-  double feature_sigma = 0.1;      // residual standard deviation [m], both residual types
+  double feature_sigma = 0.1;      // point-to-plane residual standard deviation [m]
+  // Point-to-point residual standard deviation [m]. Point features match other scans'
+  // samples, not the same surface point, so their residual holds the sampling spacing;
+  // 1.0 (not the authors' 0.1) measured best on every simulated scene (README).
+  double point_sigma = 1.0;
   double first_pose_sigma = 1e-3;  // prior on the first pose
   int max_lm_iterations = 20;      // Levenberg-Marquardt iterations per solve
 

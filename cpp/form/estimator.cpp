@@ -8,6 +8,7 @@
 #include <map>
 #include <string>
 
+#include "form/deskew.hpp"
 #include "form/error.hpp"
 #include "form/keyscans.hpp"
 #include "form/marginalization.hpp"
@@ -27,9 +28,13 @@ struct WindowScan {
   int id = 0;
   double stamp = 0.0;
   Pose pose = Pose::Identity();
-  Features features;
+  Features features;  // what matching and the factors use (deskewed when enabled)
+  Features raw;       // keypoints as measured; kept only when deskewing
+  FeatureTimes times;
+  Vector6d velocity = Vector6d::Zero();  // body velocity over the sweep
   std::vector<int> planar_in_map;
   std::vector<int> point_in_map;
+  bool deskewed() const { return !times.empty(); }
 };
 
 }  // namespace
@@ -59,6 +64,13 @@ struct Estimator::Impl {
         point_map(c.max_dist_matching) {}
 
   double weight() const { return 1.0 / (config.feature_sigma * config.feature_sigma); }
+  double point_weight() const { return 1.0 / (config.point_sigma * config.point_sigma); }
+  Terms make_terms() const {
+    Terms t;
+    t.weight = weight();
+    t.point_weight = point_weight();
+    return t;
+  }
 
   Window view() const {
     Window w;
@@ -71,6 +83,34 @@ struct Estimator::Impl {
   }
   void store(const Window& w) {
     for (size_t i = 0; i < scans.size(); ++i) scans[i].pose = w.poses[i];
+  }
+
+  // Repairs the deskew of the two newest window scans with the velocity from their
+  // smoothed poses: towards the next scan's pose when it is in the window, else from the
+  // previous one's. Older scans keep theirs: re-deskewing the whole window every scan
+  // lets poses and points chase each other and drift (measured; see the README).
+  void redeskew_window() {
+    constexpr size_t kRepaired = 2;
+    for (size_t i = scans.size() > kRepaired ? scans.size() - kRepaired : 0; i < scans.size(); ++i) {
+      WindowScan& s = scans[i];
+      if (!s.deskewed()) continue;
+      if (i + 1 < scans.size() && scans[i + 1].id == s.id + 1) {
+        s.velocity = velocity_between(s.pose, s.stamp, scans[i + 1].pose, scans[i + 1].stamp);
+      } else if (i > 0 && scans[i - 1].id == s.id - 1) {
+        s.velocity = velocity_between(scans[i - 1].pose, scans[i - 1].stamp, s.pose, s.stamp);
+      }
+      deskew(s.raw, s.times, s.velocity, s.features);
+    }
+  }
+
+  // The newest scan moves at the velocity of the previous two poses (the constant
+  // velocity model). It is not updated inside the ICP loop: tying it to the pose being
+  // estimated feeds pose errors back into the points. Later scans repair it.
+  void deskew_newest() {
+    WindowScan& s = scans.back();
+    if (!s.deskewed()) return;
+    if (next_id >= 2) s.velocity = velocity_between(prev2.pose, prev2.stamp, prev1.pose, prev1.stamp);
+    deskew(s.raw, s.times, s.velocity, s.features);
   }
 
   // Sec. III-C: the map regenerated from the current (smoothed) poses of the window scans.
@@ -119,8 +159,7 @@ struct Estimator::Impl {
     variable[static_cast<size_t>(kslot)] = 1;
 
     // Previous matches and the prior do not touch scan k: linearize them once per scan.
-    Terms old_terms;
-    old_terms.weight = weight();
+    Terms old_terms = make_terms();
     for (const PairFactor& f : factors) old_terms.factors.push_back(&f);
     if (!prior.empty()) old_terms.linear.push_back(&prior);
     LinearTerm cached;
@@ -139,8 +178,7 @@ struct Estimator::Impl {
                  config.max_dist_matching, matches);
       stats.ms_match += ms_since(t0);
       t0 = Clock::now();
-      Terms terms;
-      terms.weight = weight();
+      Terms terms = make_terms();
       for (const PairFactor& f : matches.factors) terms.factors.push_back(&f);
       if (!cached.empty()) terms.linear.push_back(&cached);
       const Pose before = w.poses[static_cast<size_t>(kslot)];
@@ -160,8 +198,7 @@ struct Estimator::Impl {
     // Full nonlinear solve with every factor relinearized.
     const auto t0 = Clock::now();
     // Filtering ablation: the other poses are fixed, so their factors are constant.
-    Terms all = config.disable_smoothing ? Terms{} : old_terms;
-    all.weight = weight();
+    Terms all = config.disable_smoothing ? make_terms() : old_terms;
     for (const PairFactor& f : matches.factors) all.factors.push_back(&f);
     solve(w, all, variable, config.max_lm_iterations);
     store(w);
@@ -196,8 +233,7 @@ struct Estimator::Impl {
     const auto is_leaving = [&](int id) { return std::binary_search(leave.begin(), leave.end(), id); };
 
     if (!config.disable_smoothing) {
-      Terms terms;
-      terms.weight = weight();
+      Terms terms = make_terms();
       for (const PairFactor& f : factors)
         if (is_leaving(f.query_scan) || is_leaving(f.map_scan)) terms.factors.push_back(&f);
       if (!prior.empty()) terms.linear.push_back(&prior);
@@ -225,14 +261,18 @@ struct Estimator::Impl {
     ws.id = k;
     ws.stamp = stamp;
     ws.pose = predict(stamp);
+    if (config.deskew) ws.times = feature_times(scan, features);
+    if (ws.deskewed()) ws.raw = features;
     ws.features = std::move(features);
     stats.planar_features = static_cast<int>(ws.features.planar_points.size());
     stats.point_features = static_cast<int>(ws.features.point_points.size());
 
     t0 = Clock::now();
+    redeskew_window();
     rebuild_map();
     stats.ms_map = ms_since(t0);
     scans.push_back(std::move(ws));
+    deskew_newest();
     if (k == 0) {
       // Prior on the first pose: it defines the world frame.
       const double w = 1.0 / (config.first_pose_sigma * config.first_pose_sigma);

@@ -36,8 +36,9 @@ Eigen::Vector3d point_residual(const Pose& Xq, const Pose& Xm, const Eigen::Vect
 
 PairLinearization linearize_pair(std::span<const Match> planar, std::span<const Match> point,
                                  const Features& query, const Features& map, const Pose& Xq, const Pose& Xm,
-                                 double weight) {
+                                 double planar_weight, double point_weight) {
   PairLinearization out;
+  double weight = planar_weight;
   // Residual rows are stacked in a fixed-size block and folded into H with one
   // matrix product per block: far faster than a rank-1 update per residual, and
   // allocation-free.
@@ -61,6 +62,8 @@ PairLinearization linearize_pair(std::span<const Match> planar, std::span<const 
     J.row(rows) << Jq, Jm;
     if (++rows == kRows) fold();
   }
+  fold();
+  weight = point_weight;
   Matrix36 Jq3, Jm3;
   for (const Match& m : point) {
     if (rows + 3 > kRows) fold();
@@ -75,15 +78,15 @@ PairLinearization linearize_pair(std::span<const Match> planar, std::span<const 
 }
 
 double pair_cost(std::span<const Match> planar, std::span<const Match> point, const Features& query,
-                 const Features& map, const Pose& Xq, const Pose& Xm, double weight) {
+                 const Features& map, const Pose& Xq, const Pose& Xm, double planar_weight, double point_weight) {
   double cost = 0.0;
   for (const Match& m : planar) {
     const double r = planar_residual(Xq, Xm, query.planar_points[m.query], map.planar_points[m.map],
                                      map.planar_normals[m.map]);
-    cost += 0.5 * weight * r * r;
+    cost += 0.5 * planar_weight * r * r;
   }
   for (const Match& m : point) {
-    cost += 0.5 * weight * point_residual(Xq, Xm, query.point_points[m.query], map.point_points[m.map]).squaredNorm();
+    cost += 0.5 * point_weight * point_residual(Xq, Xm, query.point_points[m.query], map.point_points[m.map]).squaredNorm();
   }
   return cost;
 }

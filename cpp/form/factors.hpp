@@ -53,17 +53,17 @@ struct PairLinearization {
 // Over any subset of a factor's matches (the solver splits large factors into chunks).
 PairLinearization linearize_pair(std::span<const Match> planar, std::span<const Match> point,
                                  const Features& query, const Features& map, const Pose& Xq, const Pose& Xm,
-                                 double weight);
+                                 double planar_weight, double point_weight);
 double pair_cost(std::span<const Match> planar, std::span<const Match> point, const Features& query,
-                 const Features& map, const Pose& Xq, const Pose& Xm, double weight);
+                 const Features& map, const Pose& Xq, const Pose& Xm, double planar_weight, double point_weight);
 
 inline PairLinearization linearize_pair(const PairFactor& f, const Features& query, const Features& map,
                                         const Pose& Xq, const Pose& Xm, double weight) {
-  return linearize_pair(f.planar, f.point, query, map, Xq, Xm, weight);
+  return linearize_pair(f.planar, f.point, query, map, Xq, Xm, weight, weight);
 }
 inline double pair_cost(const PairFactor& f, const Features& query, const Features& map, const Pose& Xq,
                         const Pose& Xm, double weight) {
-  return pair_cost(f.planar, f.point, query, map, Xq, Xm, weight);
+  return pair_cost(f.planar, f.point, query, map, Xq, Xm, weight, weight);
 }
 
 }  // namespace form

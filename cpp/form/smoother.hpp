@@ -33,7 +33,8 @@ struct Window {
 struct Terms {
   std::vector<const PairFactor*> factors;
   std::vector<const LinearTerm*> linear;
-  double weight = 1.0;  // 1 / sigma^2 of the feature residuals
+  double weight = 1.0;        // 1 / sigma^2 of the planar residuals
+  double point_weight = 1.0;  // 1 / sigma^2 of the point residuals
 };
 
 // Gauss-Newton normal equations over all window slots (6 per slot, slot order).

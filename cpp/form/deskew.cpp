@@ -1,0 +1,47 @@
+#include "form/deskew.hpp"
+
+#include <tbb/parallel_for.h>
+
+namespace form {
+
+Vector6d velocity_between(const Pose& a, double ta, const Pose& b, double tb) {
+  const double dt = tb - ta;
+  if (!(dt > 1e-9)) return Vector6d::Zero();
+  return local(a, b) / dt;
+}
+
+FeatureTimes feature_times(const Scan& scan, const Features& f) {
+  FeatureTimes t;
+  if (!scan.has_times()) return t;
+  t.planar.reserve(f.planar_index.size());
+  t.point.reserve(f.point_index.size());
+  for (int i : f.planar_index) t.planar.push_back(scan.times[static_cast<size_t>(i)]);
+  for (int i : f.point_index) t.point.push_back(scan.times[static_cast<size_t>(i)]);
+  return t;
+}
+
+void deskew(const Features& raw, const FeatureTimes& times, const Vector6d& velocity, Features& out) {
+  out.planar_index = raw.planar_index;
+  out.point_index = raw.point_index;
+  out.planar_points.resize(raw.planar_points.size());
+  out.planar_normals.resize(raw.planar_normals.size());
+  out.point_points.resize(raw.point_points.size());
+  if (times.empty() || velocity.isZero(0.0)) {
+    out.planar_points = raw.planar_points;
+    out.planar_normals = raw.planar_normals;
+    out.point_points = raw.point_points;
+    return;
+  }
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, raw.planar_points.size(), 1024), [&](const auto& r) {
+    for (size_t i = r.begin(); i < r.end(); ++i) {
+      const Pose T = motion_at(velocity, times.planar[i]);
+      out.planar_points[i] = T * raw.planar_points[i];
+      out.planar_normals[i] = T.linear() * raw.planar_normals[i];
+    }
+  });
+  for (size_t i = 0; i < raw.point_points.size(); ++i) {
+    out.point_points[i] = motion_at(velocity, times.point[i]) * raw.point_points[i];
+  }
+}
+
+}  // namespace form
