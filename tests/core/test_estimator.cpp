@@ -43,18 +43,19 @@ TEST(Estimator, TracksSyntheticStreetSequence) {
   const RunResult r = run_street(Config(), 30, 0.02);
   const double causal = rms_translation_error(r.causal, r.truth);
   const double smoothed = rms_translation_error(r.smoothed, r.truth);
-  // 30 scans, 17 m of travel: drift stays at centimetres.
-  EXPECT_LT(causal, 0.10);
-  EXPECT_LT(smoothed, 0.10);
+  // 30 scans, 17 m of travel with 2 cm range noise: errors stay at millimetres
+  // (measured 2.2 mm causal, 1.4 mm smoothed, 6.1 mm filtered).
+  EXPECT_LT(causal, 0.01);
+  EXPECT_LT(smoothed, 0.01);
   const Pose last = r.causal.back().inverse() * r.truth.back();
-  EXPECT_LT(last.translation().norm(), 0.15);
-  EXPECT_LT(Eigen::AngleAxisd(last.linear()).angle(), 0.015);
+  EXPECT_LT(last.translation().norm(), 0.02);
+  EXPECT_LT(Eigen::AngleAxisd(last.linear()).angle(), 0.002);
 
   Config filtered;
   filtered.disable_smoothing = true;
   const RunResult f = run_street(filtered, 30, 0.02);
   const double filtered_err = rms_translation_error(f.causal, f.truth);
-  EXPECT_LE(smoothed, filtered_err * 1.05 + 0.002) << "smoothed " << smoothed << " filtered " << filtered_err;
+  EXPECT_LE(smoothed, filtered_err) << "smoothed " << smoothed << " filtered " << filtered_err;
   std::printf("street: causal %.4f m, smoothed %.4f m, filtered %.4f m\n", causal, smoothed, filtered_err);
 }
 
