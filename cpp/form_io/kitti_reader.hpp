@@ -1,8 +1,11 @@
 #pragma once
 // KITTI velodyne scans: NNNNNN.bin files of float32 (x, y, z, intensity) records, valid points
 // only, stored scanline after scanline from the top laser (scanlines are recovered by
-// organize() from the azimuth wraps). Optional times.txt (one sweep-start stamp per scan) and
-// poses.txt (KITTI 3x4 row-major poses, one per scan).
+// organize() from the azimuth wraps). Optional times.txt (one sweep-start stamp per scan),
+// poses.txt (KITTI 3x4 row-major poses, one per scan) and form_sim.txt (the sensor grid that
+// `form simulate` writes: its beam table gives every point its row, even in a scanline that saw
+// only sky).
+#include <functional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -25,7 +28,22 @@ struct KittiLayout {
   std::string scans;  // folder with the .bin files
   std::string times;
   std::string poses;
+  std::string sensor;  // form_sim.txt
 };
 KittiLayout find_kitti_layout(const std::string& path);
+
+// The sensor grid of a form_sim.txt: `rows: N`, `cols: N` and `elevation_deg: [e0, e1, ...]`
+// (row 0 first) lines; other keys are ignored. Throws form::Error naming the file and line when
+// these are malformed or disagree (elevation count != rows).
+struct SensorGrid {
+  int rows = 0;
+  int cols = 0;
+  std::vector<double> elevation_rad;  // per row
+};
+SensorGrid read_sensor_grid(const std::string& path);
+
+// Reads one .bin file and attaches the layout's sensor grid (rows, cols, beam_elevation) when
+// it has one; plain read_kitti_bin otherwise.
+std::function<RawCloud(const std::string&)> kitti_bin_reader(const KittiLayout& layout);
 
 }  // namespace form::io

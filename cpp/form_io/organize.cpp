@@ -71,6 +71,42 @@ bool wraps_look_like_rings(const RawCloud& cloud, const std::vector<int>& ring) 
   return steps > 0 && forward >= 0.8 * static_cast<double>(steps);
 }
 
+// Row of the nearest beam by elevation; -1 for unusable points.
+std::vector<int> rows_from_beam_table(const std::vector<Eigen::Vector3f>& xyz, const std::vector<double>& beams) {
+  std::vector<int> row(xyz.size(), -1);
+  for (size_t i = 0; i < xyz.size(); ++i) {
+    if (!usable_point(xyz[i])) continue;
+    const Eigen::Vector3f& p = xyz[i];
+    const double e = std::atan2(static_cast<double>(p.z()), std::hypot(static_cast<double>(p.x()), p.y()));
+    double best = std::numeric_limits<double>::infinity();
+    for (size_t b = 0; b < beams.size(); ++b) {
+      const double d = std::abs(e - beams[b]);
+      if (d < best) best = d, row[i] = static_cast<int>(b);
+    }
+  }
+  return row;
+}
+
+// Sweep start from the first stored point of every scanline: the earliest of them (in the spin
+// direction, within half a turn before `first_azimuth`, the first stored point overall) that a
+// second scanline confirms within 0.05 degrees; so one stray point cannot move it, and a top ring
+// that sees only sky straight ahead does not delay it. A lone scanline keeps its own start.
+double earliest_ring_start(const std::vector<Eigen::Vector3f>& xyz, const std::vector<std::vector<size_t>>& per_row,
+                           double first_azimuth, double direction) {
+  std::vector<double> offsets;  // first point of each ring, from `first_azimuth` in the spin direction
+  for (const auto& seq : per_row) {
+    if (!seq.empty()) offsets.push_back(direction * wrap_pi(azimuth(xyz[seq.front()]) - first_azimuth));
+  }
+  std::sort(offsets.begin(), offsets.end());
+  const double tolerance = 0.05 * kPi / 180.0;
+  for (size_t k = 0; k + 1 < offsets.size(); ++k) {
+    if (offsets[k] <= 0.0 && offsets[k] > -kPi && offsets[k + 1] - offsets[k] <= tolerance) {
+      return first_azimuth + direction * offsets[k];
+    }
+  }
+  return first_azimuth;
+}
+
 }  // namespace
 
 void normalize_times(RawCloud& cloud) {
@@ -141,6 +177,13 @@ form::Scan organize(const RawCloud& cloud, const OrganizeOptions& options) {
     }
     for (size_t i = 0; i < n; ++i) row[i] = static_cast<int>(i / static_cast<size_t>(cloud.cols));
     rows = cloud.rows;
+  } else if (!cloud.beam_elevation.empty()) {
+    if (options.rows > 0 && options.rows != static_cast<int>(cloud.beam_elevation.size())) {
+      fail(cloud, "rows option " + std::to_string(options.rows) + " differs from the " +
+                      std::to_string(cloud.beam_elevation.size()) + " beams of the sensor's beam table");
+    }
+    rows = static_cast<int>(cloud.beam_elevation.size());
+    row = rows_from_beam_table(cloud.xyz, cloud.beam_elevation);
   } else {
     row = rings_from_azimuth_wraps(cloud.xyz);
     int found = 1 + *std::max_element(row.begin(), row.end());
@@ -195,7 +238,8 @@ form::Scan organize(const RawCloud& cloud, const OrganizeOptions& options) {
   const bool need_spin = need_azimuth || cloud.time.empty();
   if (need_spin) {
     spin.direction = spin_direction(cloud.xyz, per_row);
-    // The sweep starts at the earliest point when times are known, else at the first one stored.
+    // The sweep starts at the earliest point when times are known, else where the scanlines
+    // start (a ring's first stored return may come late: sky straight ahead).
     size_t first = n;
     for (size_t i = 0; i < n && first == n; ++i) {
       if (keep[i]) first = i;
@@ -204,8 +248,10 @@ form::Scan organize(const RawCloud& cloud, const OrganizeOptions& options) {
       for (size_t i = 0; i < n; ++i) {
         if (keep[i] && first < n && cloud.time[i] < cloud.time[first]) first = i;
       }
+      if (first < n) spin.start = azimuth(cloud.xyz[first]);
+    } else if (first < n) {
+      spin.start = earliest_ring_start(cloud.xyz, per_row, azimuth(cloud.xyz[first]), spin.direction);
     }
-    if (first < n) spin.start = azimuth(cloud.xyz[first]);
   }
   if (need_azimuth) {
     if (cols <= 0) {

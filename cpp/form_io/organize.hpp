@@ -3,12 +3,14 @@
 //
 // Rows: from cloud.ring when given (flipped if ring 0 is the lowest beam, so row 0 is always the
 // top scanline); else from an organized buffer (cloud.rows * cloud.cols == points, row-major);
-// else recovered from the storage order (a new scanline where the azimuth, measured from the
-// sweep start in the spin direction, wraps: the KITTI rule), else by clustering elevations.
+// else the nearest beam of cloud.beam_elevation when the beam table is known; else recovered
+// from the storage order (a new scanline where the azimuth, measured from the sweep start in
+// the spin direction, wraps: the KITTI rule), else by clustering elevations.
 // Columns: from cloud.column when given; else the rank in the scanline when every scanline holds
-// exactly `cols` points; else azimuth bins, col = floor(az_from_sweep_start / 2pi * cols), with
-// the sweep start and spin direction inferred from the data. A cell hit twice keeps the closest
-// point. Cells without a return stay invalid.
+// exactly `cols` points; else azimuth bins, col = round(az_from_sweep_start / 2pi * cols), with
+// the spin direction voted by the data and the sweep start at the earliest scanline start (the
+// first stored point of each row, confirmed by a second row) or at the earliest point time.
+// A cell hit twice keeps the closest point. Cells without a return stay invalid.
 // Times: from cloud.time when given, else the azimuth fraction of the sweep period (1 / rate).
 #include <Eigen/Core>
 #include <vector>
@@ -37,7 +39,10 @@ void normalize_times(RawCloud& cloud);
 
 // Scanline per point recovered from the storage order: az = azimuth from the first valid point in
 // the spin direction, a new ring wherever az[i] - az[i-1] < -pi; segments shorter than
-// `min_segment` points are merged into the previous one. Invalid points (zero / non-finite) get -1.
+// `min_segment` points are merged into the previous one. When the first ring starts late (no
+// return straight ahead), the earlier-starting heads of the other rings first land at the tail
+// of the ring above; each such tail is handed back to the ring below where its elevation says so.
+// Invalid points (zero / non-finite) get -1.
 std::vector<int> rings_from_azimuth_wraps(const std::vector<Eigen::Vector3f>& xyz, int min_segment = 10);
 
 // Scanline per point from elevation clusters (row 0 = highest). With rows > 0, splits at the

@@ -15,6 +15,11 @@ struct RawCloud {
   std::vector<double> time;          // per-point time offset from the sweep start [s]; empty if unknown
   int rows = 0;                      // grid height when the source knows it (0 = infer)
   int cols = 0;                      // grid width when the source knows it (0 = infer)
+  // Beam elevation per row [rad] (row 0 = top) when the source knows the sensor's beam table
+  // (e.g. form_sim.txt beside a simulated KITTI folder); empty if unknown. Without a ring field,
+  // each point then goes to the row of the nearest beam, so even a scanline without any return
+  // keeps its row.
+  std::vector<double> beam_elevation;
   double stamp = 0.0;                // sweep start [s]
   std::string origin;                // file (and message/packet) this came from, for error messages
 };

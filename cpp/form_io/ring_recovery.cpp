@@ -10,6 +10,49 @@
 #include "form_io/organize.hpp"
 
 namespace form::io {
+namespace {
+
+double elevation_of(const Eigen::Vector3f& p) {
+  return std::atan2(static_cast<double>(p.z()), std::hypot(static_cast<double>(p.x()), p.y()));
+}
+
+// The cut sits just before the first stored point. When the top ring has no return there (sky
+// straight ahead), the other rings really start earlier, and their first points end up at the
+// tail of the ring above. Such a head is a suffix of that ring in storage order, lies in the last
+// half turn before the cut and has the next ring's elevation: per ring, move the suffix that
+// lowers the summed distance to the ring medians the most (none when nothing does).
+void move_heads_cut_off_by_a_late_start(const std::vector<Eigen::Vector3f>& xyz, const std::vector<size_t>& order,
+                                        const Spin& cut, std::vector<int>& ring) {
+  const int rings = order.empty() ? 0 : ring[order.back()] + 1;
+  if (rings < 2) return;
+  std::vector<std::vector<double>> elevations(static_cast<size_t>(rings));
+  for (size_t i : order) elevations[static_cast<size_t>(ring[i])].push_back(elevation_of(xyz[i]));
+  std::vector<double> median(static_cast<size_t>(rings), 0.0);
+  for (int r = 0; r < rings; ++r) {
+    std::vector<double>& e = elevations[static_cast<size_t>(r)];
+    if (e.empty()) return;
+    std::nth_element(e.begin(), e.begin() + static_cast<long>(e.size() / 2), e.end());
+    median[static_cast<size_t>(r)] = e[e.size() / 2];
+  }
+  // Storage positions in `order` where each ring ends (one past its last point).
+  std::vector<size_t> end(static_cast<size_t>(rings), 0);
+  for (size_t k = 0; k < order.size(); ++k) end[static_cast<size_t>(ring[order[k]])] = k + 1;
+  for (int r = 0; r + 1 < rings; ++r) {
+    const double own = median[static_cast<size_t>(r)], next = median[static_cast<size_t>(r + 1)];
+    double sum = 0.0, best = 0.0;
+    size_t best_start = end[static_cast<size_t>(r)];
+    for (size_t k = end[static_cast<size_t>(r)]; k-- > 0 && ring[order[k]] == r;) {
+      const Eigen::Vector3f& p = xyz[order[k]];
+      if (cut.relative(azimuth(p)) < kPi) break;  // a head lies in the last half turn before the cut
+      const double e = elevation_of(p);
+      sum += std::abs(e - next) - std::abs(e - own);
+      if (sum < best) best = sum, best_start = k;
+    }
+    for (size_t k = best_start; k < end[static_cast<size_t>(r)]; ++k) ring[order[k]] = r + 1;
+  }
+}
+
+}  // namespace
 
 std::vector<int> rings_from_azimuth_wraps(const std::vector<Eigen::Vector3f>& xyz, int min_segment) {
   std::vector<int> ring(xyz.size(), -1);
@@ -60,6 +103,7 @@ std::vector<int> rings_from_azimuth_wraps(const std::vector<Eigen::Vector3f>& xy
     }
     ring[order[k]] = r;
   }
+  move_heads_cut_off_by_a_late_start(xyz, order, spin, ring);
   return ring;
 }
 

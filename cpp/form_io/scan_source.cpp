@@ -126,6 +126,7 @@ std::unique_ptr<ScanSource> open_source(const std::string& path, const SourceOpt
     if (fs::is_directory(path)) {
       const KittiLayout layout = find_kitti_layout(path);
       seq.kind = "KITTI folder";
+      seq.read = kitti_bin_reader(layout);
       seq.files = list_files(layout.scans, ".bin");
       if (seq.files.empty()) throw form::Error(path + ": no .bin scans (looked in " + layout.scans + ")");
       if (!layout.times.empty()) seq.stamps = read_number_column(layout.times);

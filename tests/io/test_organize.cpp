@@ -174,6 +174,45 @@ TEST(Organize, NoRingRowMajorRecoversRingsFromAzimuthWraps) {
   }
 }
 
+TEST(Organize, TopRingWithoutReturnStraightAheadDoesNotMoveTheSweepStart) {
+  // KITTI order, but the top rings see sky over the first columns: the first stored point is
+  // not the sweep start. Rings, columns and azimuth times must still be exact.
+  for (double direction : {1.0, -1.0}) {
+    Synthetic s;
+    s.rows = 64;
+    s.cols = 512;
+    s.top = 2.0;
+    s.step = 0.4;
+    s.direction = direction;
+    s.start = -2.8;
+    const auto order = drop(row_major(s), [](int r, int c) { return c >= 14 - r && (r * 7 + c * 3) % 5 != 0; });
+    const RawCloud cloud = make_cloud(s, order, false);
+    SCOPED_TRACE("direction " + std::to_string(direction));
+    const std::vector<int> rings = form::io::rings_from_azimuth_wraps(cloud.xyz);
+    for (size_t i = 0; i < order.size(); ++i) ASSERT_EQ(rings[i], order[i].r) << "point " << i;
+    form::io::OrganizeOptions options;
+    options.rate_hz = 10.0;
+    const form::Scan scan = form::io::organize(cloud, options);  // columns inferred: 512
+    expect_grid(scan, s, order);
+    for (const Cell& c : order) {
+      ASSERT_NEAR(scan.times[static_cast<size_t>(scan.index(c.r, c.c))], 0.1 * c.c / s.cols, 1e-6) << c.r << " " << c.c;
+    }
+  }
+}
+
+TEST(Organize, BeamTableKeepsScanlinesWithoutReturns) {
+  // Rows 0 and 5 saw nothing: the storage order cannot show them, the beam table can.
+  Synthetic s;
+  const auto order = drop(row_major(s), [](int r, int c) { return r != 0 && r != 5 && (r + c) % 9 != 0; });
+  RawCloud cloud = make_cloud(s, order, false);
+  for (int r = 0; r < s.rows; ++r) cloud.beam_elevation.push_back((s.top - s.step * r) * kPi / 180.0);
+  cloud.cols = s.cols;
+  expect_grid(form::io::organize(cloud, {}), s, order);
+  form::io::OrganizeOptions options;
+  options.rows = 32;
+  EXPECT_THROW(form::io::organize(cloud, options), form::Error);
+}
+
 TEST(Organize, NoRingColumnMajorFallsBackToElevation) {
   Synthetic s;
   const auto order = column_major(s);
