@@ -1,0 +1,185 @@
+#include "datasets.hpp"
+
+#include <fmt/core.h>
+#include <tbb/parallel_for.h>
+
+#include <filesystem>
+#include <sstream>
+
+#include "form/error.hpp"
+#include "form_io/scan_source.hpp"
+#include "form_sim/simulator.hpp"
+
+#ifndef FORM_SHARED_DIR
+#define FORM_SHARED_DIR "/work/shared"
+#endif
+
+namespace form::bench {
+namespace {
+
+DatasetSpec sim(const std::string& name, const std::string& scene, const std::string& sensor,
+                const std::string& motion, int cols) {
+  DatasetSpec s;
+  s.name = name;
+  s.scene = scene;
+  s.sensor = sensor;
+  s.motion = motion;
+  s.cols = cols;
+  return s;
+}
+
+sim::SimOptions sim_options(const DatasetSpec& spec) {
+  sim::SimOptions o;
+  o.scene = spec.scene;
+  o.sensor = spec.sensor;
+  o.motion = spec.motion;
+  o.duration = spec.duration_s;
+  o.cols = spec.cols;
+  o.seed = 1;
+  return o;
+}
+
+class SimFeed : public Feed {
+ public:
+  SimFeed(const DatasetSpec& spec, int max_scans) : sim_(sim_options(spec)) {
+    n_ = sim_.num_scans();
+    if (max_scans > 0 && max_scans < n_) n_ = max_scans;
+    const sim::SensorModel& m = sim_.sensor();
+    description_ = fmt::format("simulated {}/{}/{}, {}x{}, {} scans", spec.scene, m.name, spec.motion, m.rows,
+                               m.cols, n_);
+  }
+  std::optional<BenchScan> next() override {
+    if (next_ >= n_) return std::nullopt;
+    return at(next_++);
+  }
+  std::optional<size_t> size() const override { return static_cast<size_t>(n_); }
+  io::Trajectory ground_truth() const override {
+    io::Trajectory gt;
+    for (int i = 0; i < n_; ++i) {
+      const double t = i / sim_.options().rate_hz;
+      gt.push_back({t, sim_.pose_at(t)});
+    }
+    return gt;
+  }
+  std::string description() const override { return description_; }
+  BenchScan at(int i) const {
+    sim::SimScan s = sim_.scan(i);
+    return {std::move(s.scan), s.stamp};
+  }
+  int count() const { return n_; }
+
+ private:
+  sim::Simulator sim_;
+  int n_ = 0;
+  int next_ = 0;
+  std::string description_;
+};
+
+class SourceFeed : public Feed {
+ public:
+  SourceFeed(std::unique_ptr<io::ScanSource> source, int max_scans)
+      : source_(std::move(source)), max_(max_scans) {}
+  std::optional<BenchScan> next() override {
+    if (max_ > 0 && read_ >= max_) return std::nullopt;
+    std::optional<io::Frame> f = source_->next();
+    if (!f) return std::nullopt;
+    ++read_;
+    return BenchScan{std::move(f->scan), f->stamp};
+  }
+  std::optional<size_t> size() const override {
+    std::optional<size_t> n = source_->size_hint();
+    if (n && max_ > 0 && static_cast<size_t>(max_) < *n) n = static_cast<size_t>(max_);
+    return n;
+  }
+  io::Trajectory ground_truth() const override { return {}; }
+  std::string description() const override {
+    return max_ > 0 ? source_->description() + ", first " + std::to_string(max_) : source_->description();
+  }
+
+ private:
+  std::unique_ptr<io::ScanSource> source_;
+  int max_;
+  int read_ = 0;
+};
+
+}  // namespace
+
+std::vector<DatasetSpec> known_datasets() {
+  DatasetSpec kitti;
+  kitti.name = "kitti";
+  kitti.simulated = false;
+  kitti.path = std::string(FORM_SHARED_DIR) + "/data/kitti_raw_hdl64_154seq_first100/pcd";
+  kitti.cols = 2048;
+  kitti.description = "KITTI raw HDL-64E sample, 64x2048";
+  std::vector<DatasetSpec> out = {kitti,
+                                  sim("sim-vlp16", "urban", "vlp16", "car", 0),
+                                  sim("sim-pandarxt32", "urban", "pandarxt32", "car", 0),
+                                  sim("sim-hdl64", "urban", "hdl64", "car", 1024),
+                                  sim("sim-hdl64-2048", "urban", "hdl64", "car", 2048),
+                                  sim("sim-os0-128", "campus", "os0-128", "handheld", 0)};
+  return out;
+}
+
+std::vector<DatasetSpec> parse_datasets(const std::string& list) {
+  const std::vector<DatasetSpec> known = known_datasets();
+  if (list == "all") return known;
+  std::vector<DatasetSpec> out;
+  std::stringstream ss(list);
+  std::string name;
+  while (std::getline(ss, name, ',')) {
+    if (name.empty()) continue;
+    bool found = false;
+    for (const DatasetSpec& d : known) {
+      if (d.name == name) {
+        out.push_back(d);
+        found = true;
+      }
+    }
+    if (!found) {
+      std::string valid;
+      for (const DatasetSpec& d : known) valid += (valid.empty() ? "" : ", ") + d.name;
+      throw form::Error("unknown dataset '" + name + "' (known: " + valid + ", all)");
+    }
+  }
+  if (out.empty()) throw form::Error("no dataset given");
+  return out;
+}
+
+DatasetSpec long_dataset(int scans) {
+  DatasetSpec s = sim("sim-long-vlp16", "urban", "vlp16", "car", 0);
+  s.duration_s = scans / 10.0;
+  return s;
+}
+
+std::unique_ptr<Feed> open_feed(const DatasetSpec& spec, int max_scans, std::string* why) {
+  if (spec.simulated) return std::make_unique<SimFeed>(spec, max_scans);
+  if (!std::filesystem::exists(spec.path)) {
+    if (why != nullptr) *why = spec.path + " is absent";
+    return nullptr;
+  }
+  io::SourceOptions options;
+  options.cols = spec.cols;
+  return std::make_unique<SourceFeed>(io::open_source(spec.path, options), max_scans);
+}
+
+double scan_bytes(const form::Scan& scan) {
+  return static_cast<double>(scan.points.capacity() * sizeof(Eigen::Vector3f) + scan.times.capacity() * sizeof(float) +
+                             scan.valid.capacity());
+}
+
+LoadedDataset load_all(const DatasetSpec& spec, Feed& feed) {
+  LoadedDataset out;
+  out.description = feed.description();
+  out.ground_truth = feed.ground_truth();
+  if (auto* s = dynamic_cast<SimFeed*>(&feed); s != nullptr) {
+    out.scans.resize(static_cast<size_t>(s->count()));
+    tbb::parallel_for(0, s->count(), [&](int i) { out.scans[static_cast<size_t>(i)] = s->at(i); });
+  } else {
+    while (std::optional<BenchScan> b = feed.next()) out.scans.push_back(std::move(*b));
+  }
+  if (out.scans.empty()) throw form::Error(spec.name + ": no scans");
+  for (const BenchScan& b : out.scans) out.input_mib += scan_bytes(b.scan) / (1024.0 * 1024.0);
+  return out;
+}
+
+}  // namespace form::bench
