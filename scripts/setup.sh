@@ -5,4 +5,5 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 ./scripts/install_deps.sh
 ./scripts/build.sh
+./python/link_package.sh build   # makes `import form` work from anywhere
 ./build/bin/form demo "$@"

@@ -77,6 +77,7 @@ void run(const DemoArgs& a) {
     Outputs outputs;
     if (!a.out.empty()) outputs.dir = a.out + "/" + (v.name == "FORM" ? "form" : v.name.substr(5));
     const RunResult r = run_odometry(next, static_cast<size_t>(n), v.config, outputs, a.quiet, v.name);
+    if (!outputs.dir.empty()) io::write_trajectory(outputs.dir + "/ground_truth.tum", gt, io::TrajectoryFormat::Tum);
     if (r.scans == 0) throw Error("demo: no scan could be registered");
     rows.push_back({v.name, eval::evaluate(v.name, gt, v.config.disable_smoothing ? r.causal : r.smoothed), r.hz(),
                     r.planar_per_scan, r.point_per_scan});
@@ -123,7 +124,7 @@ void add_demo_command(CLI::App& app) {
       "Examples:\n"
       "  form demo\n"
       "  form demo --scene forest --sensor vlp16 --motion atv --duration 30\n"
-      "  form demo --ablations all -o demo_out/");
+      "  form demo --ablations all -o demo_out/ && form report demo_out/*");
   sub->callback([args] { run(*args); });
 }
 

@@ -86,6 +86,8 @@ void run(const RunArgs& a) {
                                   : io::read_trajectory(a.ground_truth, io::parse_trajectory_format(a.gt_format));
     std::vector<eval::EvalReport> reports = {eval::evaluate("causal", gt, result.causal),
                                              eval::evaluate("smoothed", gt, result.smoothed)};
+    // A copy beside the outputs, so `form report DIR` finds it.
+    io::write_trajectory((std::filesystem::path(a.out) / "ground_truth.tum").string(), gt, io::TrajectoryFormat::Tum);
     lines.push_back("");
     lines.push_back(eval::to_table(reports));
   }
@@ -127,7 +129,7 @@ void add_run_command(CLI::App& app) {
       "Examples:\n"
       "  form run recording.bag --topic /ouster/points -o out/\n"
       "  form run kitti/2011_09_26_drive_0005_sync/velodyne_points/data --rows 64 --cols 2048\n"
-      "  form simulate -o sim/ && form run sim/ --ground-truth sim/ground_truth.tum\n"
+      "  form simulate -o sim/ && form run sim/ --ground-truth sim/ground_truth.tum -o run/ && form report run/\n"
       "Outputs: poses_causal.*, poses_smoothed.*, stats.csv, config.yaml [, map.ply, keypoints.ply]");
   sub->callback([args] { run(*args); });
 }

@@ -81,7 +81,7 @@ void add_simulate_command(CLI::App& app) {
   cmd->add_flag("--no-distortion{false}", options->distortion,
                 "Fire the whole sweep from the pose at its start (no motion distortion)");
   cmd->add_flag("--no-noise{false}", options->noise, "No range noise, dropouts or outliers");
-  cmd->add_option("--out", *out_dir, "Output folder (created)")->required();
+  cmd->add_option("-o,--out", *out_dir, "Output folder (created)")->required();
   cmd->add_option("--progress", *progress, "Print a progress line every N scans (0 = never)")->capture_default_str();
   cmd->footer(
       "Writes DIR/velodyne/NNNNNN.bin (float32 x y z intensity, valid points ring by ring from the top),\n"

@@ -186,7 +186,7 @@ struct Estimator::Impl {
       // from the previous semi-linearized result), keeping only the new pose.
       w.poses = smoothed;
       w.poses[static_cast<size_t>(kslot)] = before;
-      solve(w, terms, variable, config.max_lm_iterations);
+      stats.semilinear_lm_iterations += solve(w, terms, variable, config.max_lm_iterations).iterations;
       const Pose after = w.poses[static_cast<size_t>(kslot)];
       w.poses = smoothed;
       w.poses[static_cast<size_t>(kslot)] = after;
@@ -200,7 +200,7 @@ struct Estimator::Impl {
     // Filtering ablation: the other poses are fixed, so their factors are constant.
     Terms all = config.disable_smoothing ? make_terms() : old_terms;
     for (const PairFactor& f : matches.factors) all.factors.push_back(&f);
-    solve(w, all, variable, config.max_lm_iterations);
+    stats.full_lm_iterations = solve(w, all, variable, config.max_lm_iterations).iterations;
     store(w);
     stats.ms_full += ms_since(t0);
   }

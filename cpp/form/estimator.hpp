@@ -35,6 +35,8 @@ struct ScanStats {
   int planar_matches = 0;  // in the last ICP iteration
   int point_matches = 0;
   int icp_iterations = 0;
+  int semilinear_lm_iterations = 0;  // summed over the ICP loop
+  int full_lm_iterations = 0;
   int window_size = 0;  // poses in the window after marginalization
   int keyscans = 0;
   int map_points = 0;

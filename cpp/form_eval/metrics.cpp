@@ -1,5 +1,7 @@
 #include "form_eval/metrics.hpp"
 
+#include <Eigen/SVD>
+
 #include <Eigen/Geometry>
 #include <cmath>
 #include <limits>
@@ -95,6 +97,26 @@ form::Pose se3_alignment(const Aligned& aligned) {
   }
   if (n < 2) {
     T.translation() = dst.col(0) - src.col(0);
+    return T;
+  }
+  // On a (nearly) straight path the rotation about the line is not determined by the
+  // positions, and Umeyama returns an arbitrary one. Then the rotation comes from the
+  // orientations instead (chordal mean of gt_k R_k^T), the translation from the centroids.
+  const Eigen::Vector3d src_mean = src.rowwise().mean(), dst_mean = dst.rowwise().mean();
+  const Eigen::JacobiSVD<Eigen::Matrix3Xd> spread(dst.colwise() - dst_mean);
+  const Eigen::Vector3d sv = spread.singularValues();
+  if (!(sv[1] > 1e-3 * sv[0])) {
+    Eigen::Matrix3d sum = Eigen::Matrix3d::Zero();
+    for (std::size_t k = 0; k < n; ++k) sum += aligned.gt[k].linear() * aligned.est[k].linear().transpose();
+    const Eigen::JacobiSVD<Eigen::Matrix3d> svd(sum, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    Eigen::Matrix3d R = svd.matrixU() * svd.matrixV().transpose();
+    if (R.determinant() < 0) {
+      Eigen::Matrix3d D = Eigen::Matrix3d::Identity();
+      D(2, 2) = -1;
+      R = svd.matrixU() * D * svd.matrixV().transpose();
+    }
+    T.linear() = R;
+    T.translation() = dst_mean - R * src_mean;
     return T;
   }
   const Eigen::Matrix4d M = Eigen::umeyama(src, dst, false);  // Umeyama (1991), no scale

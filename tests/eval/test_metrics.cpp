@@ -210,3 +210,25 @@ TEST(Rms, SquareRootOfMeanSquare) {
 }
 
 }  // namespace
+
+namespace form::eval {
+namespace {
+
+// On a straight path the SE(3) alignment's rotation about the path comes from the
+// orientations: an estimate equal to the truth has zero rotation error.
+TEST(Metrics, Se3AlignmentOnStraightPathUsesOrientations) {
+  io::Trajectory gt;
+  for (int i = 0; i < 20; ++i) {
+    io::StampedPose p;
+    p.stamp = 0.1 * i;
+    p.pose.translation() = Eigen::Vector3d(1.0 * i, 0, 0);
+    gt.push_back(p);
+  }
+  const Aligned a = match_and_align(gt, gt);
+  const AteResult r = ate_se3_aligned(a);
+  EXPECT_NEAR(r.trans_rmse_m, 0.0, 1e-9);
+  EXPECT_NEAR(r.rot_rmse_deg, 0.0, 1e-6);
+}
+
+}  // namespace
+}  // namespace form::eval
