@@ -37,6 +37,9 @@ endif()
 if(FORM_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
+if(FORM_FUZZ)  # libFuzzer targets (clang only), see scripts/fuzz.sh
+  add_subdirectory(fuzz)
+endif()
 
 # Python bindings (python/). AUTO (default): built when pybind11 and Python 3 headers are
 # found, re-checked at every configure. Debian's interpreter is preferred, as NumPy and
