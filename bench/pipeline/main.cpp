@@ -31,6 +31,23 @@ struct Options {
   std::string json, compare, label = "current", config, merge;
   bool quiet = false;
   bool list = false;
+  std::string perf_ctl;
+};
+
+// `perf record --control fifo:CTL -D -1` starts disabled; the benchmark enables it around
+// the timed runs only, so profiles leave out loading and simulation.
+class PerfControl {
+ public:
+  explicit PerfControl(const std::string& fifo) {
+    if (!fifo.empty()) out_.open(fifo);
+    if (!fifo.empty() && !out_) throw form::Error(fifo + ": cannot open the perf control FIFO");
+  }
+  void set(bool on) {
+    if (out_.is_open()) out_ << (on ? "enable" : "disable") << std::endl;
+  }
+
+ private:
+  std::ofstream out_;
 };
 
 std::vector<int> parse_ints(const std::string& list) {
@@ -66,11 +83,14 @@ double load_average() {
 
 // The fastest of `repeat` runs (by total time): on a shared machine the minimum is the
 // least disturbed figure.
-fb::RunRecord best_run(const std::vector<fb::BenchScan>& scans, const form::Config& config, int repeat) {
+fb::RunRecord best_run(const std::vector<fb::BenchScan>& scans, const form::Config& config, int repeat,
+                       PerfControl& perf) {
   fb::RunRecord best;
   double best_total = 0.0;
   for (int i = 0; i < repeat; ++i) {
+    perf.set(true);
     fb::RunRecord r = fb::run_loaded(scans, config);
+    perf.set(false);
     double total = 0.0;
     for (double v : r.wall_ms) total += v;
     if (i == 0 || total < best_total) {
@@ -85,6 +105,7 @@ fb::RunRecord best_run(const std::vector<fb::BenchScan>& scans, const form::Conf
 
 std::vector<fb::Result> run_datasets(const Options& o, const form::Config& base) {
   std::vector<fb::Result> results;
+  PerfControl perf(o.perf_ctl);
   const std::vector<int> threads = parse_ints(o.threads);
   for (const fb::DatasetSpec& spec : fb::parse_datasets(o.datasets)) {
     std::string why;
@@ -117,7 +138,7 @@ std::vector<fb::Result> run_datasets(const Options& o, const form::Config& base)
     for (int t : threads) {
       form::Config c = base;
       c.num_threads = t;
-      const fb::RunRecord r = best_run(data.scans, c, o.repeat);
+      const fb::RunRecord r = best_run(data.scans, c, o.repeat, perf);
       if (r.skipped > 0) fmt::print(stderr, "{}: {} scans skipped, first: {}\n", spec.name, r.skipped, r.first_error);
       fb::Result res{spec.name, data.description, t, fb::summarize(r, data.ground_truth, data.input_mib), r.wall_ms};
       if (!o.quiet) {
@@ -247,6 +268,9 @@ int main(int argc, char** argv) {
   app.add_option("--merge", o.merge, "Do not run: print (and with --json, write) the union of these JSON files");
   app.add_flag("-q,--quiet", o.quiet, "No progress lines on stderr");
   app.add_flag("--list-datasets", o.list, "Print the dataset names, comma-separated, and exit");
+  app.add_option("--perf-ctl", o.perf_ctl,
+                 "perf control FIFO: profile only the timed runs "
+                 "(perf record --control fifo:CTL -D -1 -- form_pipeline_bench --perf-ctl CTL ...)");
   app.footer(
       "Examples:\n"
       "  form_pipeline_bench                                  # every dataset, 1 and 2 threads\n"
