@@ -2,6 +2,7 @@
 // or from elevation clusters. See organize.hpp.
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <set>
 #include <vector>
@@ -16,39 +17,71 @@ double elevation_of(const Eigen::Vector3f& p) {
   return std::atan2(static_cast<double>(p.z()), std::hypot(static_cast<double>(p.x()), p.y()));
 }
 
+// Median elevation of the first points of a ring (storage positions [begin, end) of `order`)
+// within 10 degrees after the cut; NaN with fewer than 3 such points.
+double start_elevation(const std::vector<Eigen::Vector3f>& xyz, const std::vector<size_t>& order, size_t begin, size_t end,
+                       const Spin& cut) {
+  std::vector<double> e;
+  for (size_t k = begin; k < end && e.size() < 32; ++k) {
+    if (cut.relative(azimuth(xyz[order[k]])) < 10.0 * kPi / 180.0) e.push_back(elevation_of(xyz[order[k]]));
+  }
+  if (e.size() < 3) return std::numeric_limits<double>::quiet_NaN();
+  std::nth_element(e.begin(), e.begin() + static_cast<long>(e.size() / 2), e.end());
+  return e[e.size() / 2];
+}
+
 // The cut sits just before the first stored point. When the top ring has no return there (sky
 // straight ahead), the other rings really start earlier, and their first points end up at the
-// tail of the ring above. Such a head is a suffix of that ring in storage order, lies in the last
-// half turn before the cut and has the next ring's elevation: per ring, move the suffix that
-// lowers the summed distance to the ring medians the most (none when nothing does).
+// tail of the ring above. All rings share one true start, between the last stored point (the
+// bottom ring's end) and the cut: pick the start there that best gives each tail point the
+// elevation of the ring that starts just after the cut (compared there, not with whole-ring
+// medians, as a tilted sensor's rings wave in elevation), and hand the tails past it to the
+// next ring. Only a clear gain moves anything.
 void move_heads_cut_off_by_a_late_start(const std::vector<Eigen::Vector3f>& xyz, const std::vector<size_t>& order,
                                         const Spin& cut, std::vector<int>& ring) {
   const int rings = order.empty() ? 0 : ring[order.back()] + 1;
   if (rings < 2) return;
-  std::vector<std::vector<double>> elevations(static_cast<size_t>(rings));
-  for (size_t i : order) elevations[static_cast<size_t>(ring[i])].push_back(elevation_of(xyz[i]));
-  std::vector<double> median(static_cast<size_t>(rings), 0.0);
-  for (int r = 0; r < rings; ++r) {
-    std::vector<double>& e = elevations[static_cast<size_t>(r)];
-    if (e.empty()) return;
-    std::nth_element(e.begin(), e.begin() + static_cast<long>(e.size() / 2), e.end());
-    median[static_cast<size_t>(r)] = e[e.size() / 2];
+  std::vector<size_t> begin(static_cast<size_t>(rings), order.size()), end(static_cast<size_t>(rings), 0);
+  for (size_t k = 0; k < order.size(); ++k) {
+    const size_t r = static_cast<size_t>(ring[order[k]]);
+    begin[r] = std::min(begin[r], k);
+    end[r] = k + 1;
   }
-  // Storage positions in `order` where each ring ends (one past its last point).
-  std::vector<size_t> end(static_cast<size_t>(rings), 0);
-  for (size_t k = 0; k < order.size(); ++k) end[static_cast<size_t>(ring[order[k]])] = k + 1;
+  std::vector<double> start(static_cast<size_t>(rings));
+  for (size_t r = 0; r < start.size(); ++r) start[r] = start_elevation(xyz, order, begin[r], end[r], cut);
+  const double window = std::min(kPi, kTwoPi - cut.relative(azimuth(xyz[order.back()])));
+  struct Tail {
+    double rel;      // azimuth after the cut, in the window before it
+    double gain;     // elevation distance to the own ring minus to the next one [rad]
+    double spacing;  // |own - next| start elevation
+  };
+  std::vector<Tail> tails;
   for (int r = 0; r + 1 < rings; ++r) {
-    const double own = median[static_cast<size_t>(r)], next = median[static_cast<size_t>(r + 1)];
-    double sum = 0.0, best = 0.0;
-    size_t best_start = end[static_cast<size_t>(r)];
-    for (size_t k = end[static_cast<size_t>(r)]; k-- > 0 && ring[order[k]] == r;) {
-      const Eigen::Vector3f& p = xyz[order[k]];
-      if (cut.relative(azimuth(p)) < kPi) break;  // a head lies in the last half turn before the cut
-      const double e = elevation_of(p);
-      sum += std::abs(e - next) - std::abs(e - own);
-      if (sum < best) best = sum, best_start = k;
+    const double own = start[static_cast<size_t>(r)], next = start[static_cast<size_t>(r + 1)];
+    const bool known = std::isfinite(own) && std::isfinite(next);
+    for (size_t k = end[static_cast<size_t>(r)]; k-- > begin[static_cast<size_t>(r)];) {
+      const double rel = cut.relative(azimuth(xyz[order[k]]));
+      if (rel < kTwoPi - window) break;
+      const double e = elevation_of(xyz[order[k]]);
+      tails.push_back(known ? Tail{rel, std::abs(e - own) - std::abs(e - next), std::abs(own - next)} : Tail{rel, 0.0, 0.0});
     }
-    for (size_t k = best_start; k < end[static_cast<size_t>(r)]; ++k) ring[order[k]] = r + 1;
+  }
+  if (tails.empty()) return;
+  // Candidate starts from the cut backwards: moving every tail point past the start.
+  std::sort(tails.begin(), tails.end(), [](const Tail& a, const Tail& b) { return a.rel > b.rel; });
+  double gain = 0.0, spacing = 0.0, best = 0.0, best_spacing = 0.0, threshold = kTwoPi;
+  for (const Tail& t : tails) {
+    gain += t.gain;
+    spacing += t.spacing;
+    if (gain > best) best = gain, best_spacing = spacing, threshold = t.rel;
+  }
+  // Clear gain: the moved points sit nearer the next ring by half the ring spacing on average.
+  if (best < 0.5 * best_spacing || threshold >= kTwoPi) return;
+  for (int r = 0; r + 1 < rings; ++r) {
+    for (size_t k = end[static_cast<size_t>(r)]; k-- > begin[static_cast<size_t>(r)];) {
+      if (cut.relative(azimuth(xyz[order[k]])) < threshold) break;
+      ring[order[k]] = r + 1;
+    }
   }
 }
 
