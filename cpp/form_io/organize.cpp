@@ -87,6 +87,47 @@ std::vector<int> rows_from_beam_table(const std::vector<Eigen::Vector3f>& xyz, c
   return row;
 }
 
+// With `rows` known but fewer scanlines found, the missing ones saw nothing at all (sky): a gap
+// between found rings about k times the local ring spacing (the wider neighbouring gap) hides
+// k - 1 of them; the others were above the top ring. Renumbers `row` accordingly; leaves it as
+// it is when the found rings are not ordered by elevation.
+void make_room_for_empty_scanlines(const std::vector<Eigen::Vector3f>& xyz, std::vector<int>& row, int found, int rows) {
+  std::vector<std::vector<double>> elevations(static_cast<size_t>(found));
+  for (size_t i = 0; i < xyz.size(); ++i) {
+    if (row[i] < 0) continue;
+    const Eigen::Vector3f& p = xyz[i];
+    elevations[static_cast<size_t>(row[i])].push_back(std::atan2(static_cast<double>(p.z()), std::hypot(static_cast<double>(p.x()), p.y())));
+  }
+  std::vector<double> median;
+  for (std::vector<double>& e : elevations) {
+    if (e.empty()) return;
+    std::nth_element(e.begin(), e.begin() + static_cast<long>(e.size() / 2), e.end());
+    median.push_back(e[e.size() / 2]);
+  }
+  std::vector<double> gap;
+  for (size_t k = 1; k < median.size(); ++k) {
+    gap.push_back(median[k - 1] - median[k]);
+    if (gap.back() <= 0.0) return;
+  }
+  int missing = rows - found;
+  std::vector<int> hidden(gap.size(), 0);  // empty rows inside gap k
+  for (size_t k = 0; k < gap.size() && missing > 0; ++k) {
+    const double local = std::max(k > 0 ? gap[k - 1] : 0.0, k + 1 < gap.size() ? gap[k + 1] : 0.0);
+    if (local <= 0.0) continue;
+    hidden[k] = std::min(missing, std::max(0, static_cast<int>(std::lround(gap[k] / local)) - 1));
+    missing -= hidden[k];
+  }
+  std::vector<int> new_row(static_cast<size_t>(found));
+  int next = missing;  // the rest sit above the top ring
+  for (size_t k = 0; k < new_row.size(); ++k) {
+    new_row[k] = next;
+    next += 1 + (k < hidden.size() ? hidden[k] : 0);
+  }
+  for (int& r : row) {
+    if (r >= 0) r = new_row[static_cast<size_t>(r)];
+  }
+}
+
 // Sweep start from the first stored point of every scanline: the earliest of them (in the spin
 // direction, within half a turn before `first_azimuth`, the first stored point overall) that a
 // second scanline confirms within 0.05 degrees; so one stray point cannot move it, and a top ring
@@ -193,6 +234,7 @@ form::Scan organize(const RawCloud& cloud, const OrganizeOptions& options) {
     }
     if (found <= 0) fail(cloud, "no valid point");
     if (rows <= 0) rows = found;
+    if (found < rows) make_room_for_empty_scanlines(cloud.xyz, row, found, rows);
   }
   if (rows > 4096) fail(cloud, "implausible number of rows " + std::to_string(rows));
 

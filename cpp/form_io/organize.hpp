@@ -5,7 +5,9 @@
 // top scanline); else from an organized buffer (cloud.rows * cloud.cols == points, row-major);
 // else the nearest beam of cloud.beam_elevation when the beam table is known; else recovered
 // from the storage order (a new scanline where the azimuth, measured from the sweep start in
-// the spin direction, wraps: the KITTI rule), else by clustering elevations.
+// the spin direction, wraps: the KITTI rule; with the row count known and rings missing, the
+// empty ones go where the elevation gaps are too wide, else above the top), else by clustering
+// elevations.
 // Columns: from cloud.column when given; else the rank in the scanline when every scanline holds
 // exactly `cols` points; else azimuth bins, col = round(az_from_sweep_start / 2pi * cols), with
 // the spin direction voted by the data and the sweep start at the earliest scanline start (the

@@ -213,6 +213,20 @@ TEST(Organize, BeamTableKeepsScanlinesWithoutReturns) {
   EXPECT_THROW(form::io::organize(cloud, options), form::Error);
 }
 
+TEST(Organize, KnownRowCountMakesRoomForScanlinesWithoutReturns) {
+  // No beam table, but the number of rows is given: an empty row inside shows as a double gap
+  // in elevation, empty rows at the top (sky) as rows missing above.
+  Synthetic s;
+  s.rows = 32;
+  s.cols = 256;
+  s.step = 0.5;
+  const auto order = drop(row_major(s), [](int r, int c) { return r > 1 && r != 9 && r != 20 && r != 21 && (r + c) % 7 != 0; });
+  form::io::OrganizeOptions options;
+  options.rows = s.rows;
+  options.cols = s.cols;
+  expect_grid(form::io::organize(make_cloud(s, order, false), options), s, order);
+}
+
 TEST(Organize, NoRingColumnMajorFallsBackToElevation) {
   Synthetic s;
   const auto order = column_major(s);

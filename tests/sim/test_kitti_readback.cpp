@@ -76,8 +76,8 @@ void expect_same_grid(const form::Scan& want, const form::Scan& got, const std::
   EXPECT_EQ(wrong_time, 0) << what << " (worst " << worst_dt << " s)";
 }
 
-void expect_read_back(const Written& w, const std::string& what) {
-  auto source = form::io::open_source(w.dir.string(), {});
+void expect_read_back(const Written& w, const std::string& what, const form::io::SourceOptions& options = {}) {
+  auto source = form::io::open_source(w.dir.string(), options);
   size_t i = 0;
   while (auto frame = source->next()) {
     ASSERT_LT(i, w.scans.size());
@@ -124,6 +124,14 @@ TEST(KittiReadback, EmptyScanlineKeepsItsRowWithTheBeamTable) {
   for (int blank : {0, 17}) {
     const Written w = write_sequence("hdl64_blank" + std::to_string(blank), options("urban", "hdl64", 3), true, blank);
     expect_read_back(w, "hdl64 with row " + std::to_string(blank) + " blank");
+  }
+  // Without the beam table, `--rows` is enough: a blank row shows as a double elevation gap,
+  // a blank top row as a row missing above.
+  for (int blank : {0, 17, 40}) {
+    const Written w = write_sequence("hdl64_blank_rows" + std::to_string(blank), options("urban", "hdl64", 3), false, blank);
+    form::io::SourceOptions rows;
+    rows.rows = 64;
+    expect_read_back(w, "hdl64 with row " + std::to_string(blank) + " blank, rows given", rows);
   }
 }
 
