@@ -28,6 +28,7 @@ pkg_check_modules(FORM_FUZZ_ZSTD REQUIRED IMPORTED_TARGET libzstd)
 add_executable(form_fuzz_seeds make_seeds.cpp ${PROJECT_SOURCE_DIR}/tests/io/bag_writers.cpp
                                ${PROJECT_SOURCE_DIR}/tests/io/cloud_fixtures.cpp)
 target_include_directories(form_fuzz_seeds PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_compile_definitions(form_fuzz_seeds PRIVATE FORM_BINARY_DIR="${PROJECT_BINARY_DIR}")
 target_link_libraries(form_fuzz_seeds PRIVATE form_io form_core GTest::gtest BZip2::BZip2 SQLite::SQLite3
                       PkgConfig::FORM_FUZZ_LZ4 PkgConfig::FORM_FUZZ_ZSTD)
 target_link_options(form_fuzz_seeds PRIVATE -fsanitize=address,undefined)
