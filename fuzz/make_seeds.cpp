@@ -45,6 +45,8 @@ void bag_seeds(const fs::path& out) {
   const auto ros1 = form::test::cloud_topic("/points", Layout::Velodyne, 4, 16, 2, false);
   const auto cdr = form::test::cloud_topic("/points", Layout::Ouster, 4, 8, 2, true);
   const form::test::TestTopic other{"/imu", "sensor_msgs/Imu", {{1700000000000000000ull, Bytes(12, 7)}}};
+  fs::create_directories(out / "ros1_bag");  // the bag writers do not create folders
+  fs::create_directories(out / "mcap");
   for (const std::string c : {"none", "bz2", "lz4"}) {
     form::test::write_ros1_bag((out / "ros1_bag" / (c + ".bag")).string(), {ros1, other}, c, 1);
   }
