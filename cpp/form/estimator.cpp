@@ -163,6 +163,7 @@ struct Estimator::Impl {
     for (const PairFactor& f : factors) old_terms.factors.push_back(&f);
     if (!prior.empty()) old_terms.linear.push_back(&prior);
     LinearTerm cached;
+    auto t_cache = Clock::now();
     if (!config.disable_smoothing) {
       const DenseSystem sys = linearize(w, old_terms);
       cached.scans = w.ids;
@@ -170,6 +171,7 @@ struct Estimator::Impl {
       cached.H = sys.H;
       cached.b = sys.g;
     }
+    stats.ms_semilinear += ms_since(t_cache);
 
     const std::vector<Pose> smoothed = w.poses;
     for (int it = 0; it < config.max_num_rematches; ++it) {

@@ -2,38 +2,6 @@
 
 namespace form {
 
-double planar_residual(const Pose& Xq, const Pose& Xm, const Eigen::Vector3d& pq, const Eigen::Vector3d& pm,
-                       const Eigen::Vector3d& nm, Row6* Jq, Row6* Jm) {
-  const Eigen::Vector3d nw = Xm.linear() * nm;
-  const Eigen::Vector3d d = Xq * pq - Xm * pm;
-  if (Jq != nullptr) {
-    const Eigen::Vector3d nq = Xq.linear().transpose() * nw;  // normal in the query frame
-    Jq->head<3>() = pq.cross(nq).transpose();
-    Jq->tail<3>() = nq.transpose();
-  }
-  if (Jm != nullptr) {
-    // The map point and its normal both move with X_m; together the rotation part
-    // reduces to n x (query point expressed in the map frame).
-    const Eigen::Vector3d pqm = pm + Xm.linear().transpose() * d;
-    Jm->head<3>() = nm.cross(pqm).transpose();
-    Jm->tail<3>() = -nm.transpose();
-  }
-  return nw.dot(d);
-}
-
-Eigen::Vector3d point_residual(const Pose& Xq, const Pose& Xm, const Eigen::Vector3d& pq, const Eigen::Vector3d& pm,
-                               Matrix36* Jq, Matrix36* Jm) {
-  if (Jq != nullptr) {
-    Jq->leftCols<3>() = -Xq.linear() * skew(pq);
-    Jq->rightCols<3>() = Xq.linear();
-  }
-  if (Jm != nullptr) {
-    Jm->leftCols<3>() = Xm.linear() * skew(pm);
-    Jm->rightCols<3>() = -Xm.linear();
-  }
-  return Xq * pq - Xm * pm;
-}
-
 PairLinearization linearize_pair(std::span<const Match> planar, std::span<const Match> point,
                                  const Features& query, const Features& map, const Pose& Xq, const Pose& Xm,
                                  double planar_weight, double point_weight) {

@@ -31,13 +31,39 @@ struct PairFactor {
 using Row6 = Eigen::Matrix<double, 1, 6>;
 using Matrix36 = Eigen::Matrix<double, 3, 6>;
 
-// Eq. (3): r = (R_m n_m)^T (X_q p_q - X_m p_m).
-double planar_residual(const Pose& Xq, const Pose& Xm, const Eigen::Vector3d& pq, const Eigen::Vector3d& pm,
-                       const Eigen::Vector3d& nm, Row6* Jq = nullptr, Row6* Jm = nullptr);
+// Eq. (3): r = (R_m n_m)^T (X_q p_q - X_m p_m). Inline: called once per match.
+inline double planar_residual(const Pose& Xq, const Pose& Xm, const Eigen::Vector3d& pq, const Eigen::Vector3d& pm,
+                              const Eigen::Vector3d& nm, Row6* Jq = nullptr, Row6* Jm = nullptr) {
+  const Eigen::Vector3d nw = Xm.linear() * nm;
+  const Eigen::Vector3d d = Xq * pq - Xm * pm;
+  if (Jq != nullptr) {
+    const Eigen::Vector3d nq = Xq.linear().transpose() * nw;  // normal in the query frame
+    Jq->head<3>() = pq.cross(nq).transpose();
+    Jq->tail<3>() = nq.transpose();
+  }
+  if (Jm != nullptr) {
+    // The map point and its normal both move with X_m; together the rotation part
+    // reduces to n x (query point expressed in the map frame).
+    const Eigen::Vector3d pqm = pm + Xm.linear().transpose() * d;
+    Jm->head<3>() = nm.cross(pqm).transpose();
+    Jm->tail<3>() = -nm.transpose();
+  }
+  return nw.dot(d);
+}
 
 // Eq. (4): r = X_q p_q - X_m p_m.
-Eigen::Vector3d point_residual(const Pose& Xq, const Pose& Xm, const Eigen::Vector3d& pq, const Eigen::Vector3d& pm,
-                               Matrix36* Jq = nullptr, Matrix36* Jm = nullptr);
+inline Eigen::Vector3d point_residual(const Pose& Xq, const Pose& Xm, const Eigen::Vector3d& pq,
+                                      const Eigen::Vector3d& pm, Matrix36* Jq = nullptr, Matrix36* Jm = nullptr) {
+  if (Jq != nullptr) {
+    Jq->leftCols<3>() = -Xq.linear() * skew(pq);
+    Jq->rightCols<3>() = Xq.linear();
+  }
+  if (Jm != nullptr) {
+    Jm->leftCols<3>() = Xm.linear() * skew(pm);
+    Jm->rightCols<3>() = -Xm.linear();
+  }
+  return Xq * pq - Xm * pm;
+}
 
 using Matrix12d = Eigen::Matrix<double, 12, 12>;
 using Vector12d = Eigen::Matrix<double, 12, 1>;

@@ -55,7 +55,7 @@ PointCloud2 decode_cdr_pointcloud2(const std::uint8_t* buffer, std::size_t size,
   const std::uint32_t n_fields = c.u32("fields length");
   if (n_fields > r.remaining() / 13) throw Error(r.what() + ": field count " + std::to_string(n_fields) + " exceeds message");
   m.fields.resize(n_fields);
-  for (PointField& f : m.fields) {
+  for (Pc2Field& f : m.fields) {
     f.name = c.string("field name");
     f.offset = c.u32("field offset");
     f.datatype = c.u8("field datatype");

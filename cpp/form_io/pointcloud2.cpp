@@ -28,9 +28,9 @@ double read_number(const std::uint8_t* p, std::uint8_t type, bool big) {
 }
 
 // Finds the first field named in `names`; checks it fits inside one point.
-const PointField* find_field(const PointCloud2& c, std::initializer_list<const char*> names, const std::string& origin) {
+const Pc2Field* find_field(const PointCloud2& c, std::initializer_list<const char*> names, const std::string& origin) {
   for (const char* name : names) {
-    for (const PointField& f : c.fields) {
+    for (const Pc2Field& f : c.fields) {
       if (f.name != name) continue;
       const std::size_t size = point_field_size(f.datatype);
       if (size == 0) {
@@ -48,7 +48,7 @@ const PointField* find_field(const PointCloud2& c, std::initializer_list<const c
 
 std::string field_list(const PointCloud2& c) {
   std::string s;
-  for (const PointField& f : c.fields) s += (s.empty() ? "" : ",") + f.name;
+  for (const Pc2Field& f : c.fields) s += (s.empty() ? "" : ",") + f.name;
   return s.empty() ? "none" : s;
 }
 
@@ -77,7 +77,7 @@ PointCloud2 decode_ros1_pointcloud2(const std::uint8_t* buffer, std::size_t size
   const std::uint32_t n_fields = r.u32("fields length");
   if (n_fields > r.remaining() / 13) throw Error(r.what() + ": field count " + std::to_string(n_fields) + " exceeds message");
   c.fields.resize(n_fields);
-  for (PointField& f : c.fields) {
+  for (Pc2Field& f : c.fields) {
     f.name = std::string(r.prefixed32("field name"));
     f.offset = r.u32("field offset");
     f.datatype = r.u8("field datatype");
@@ -101,18 +101,18 @@ RawCloud to_raw_cloud(const PointCloud2& c, const std::string& origin) {
   const std::uint64_t n = std::uint64_t{c.height} * c.width;
   if (n == 0) return out;
   if (c.point_step == 0) throw Error(origin + ": point_step is 0 for " + std::to_string(n) + " points");
-  const PointField* fx = find_field(c, {"x"}, origin);
-  const PointField* fy = find_field(c, {"y"}, origin);
-  const PointField* fz = find_field(c, {"z"}, origin);
-  for (const PointField* f : {fx, fy, fz}) {
+  const Pc2Field* fx = find_field(c, {"x"}, origin);
+  const Pc2Field* fy = find_field(c, {"y"}, origin);
+  const Pc2Field* fz = find_field(c, {"z"}, origin);
+  for (const Pc2Field* f : {fx, fy, fz}) {
     if (f == nullptr) throw Error(origin + ": PointCloud2 has no x/y/z field (fields: " + field_list(c) + ")");
     if (f->datatype != kFloat32 && f->datatype != kFloat64) {
       throw Error(origin + ": field " + f->name + " must be float32 or float64, got datatype " +
                   std::to_string(f->datatype));
     }
   }
-  const PointField* fring = find_field(c, {"ring", "row", "channel"}, origin);
-  const PointField* ftime = find_field(c, {"t", "time", "timestamp", "time_offset", "timeOffset"}, origin);
+  const Pc2Field* fring = find_field(c, {"ring", "row", "channel"}, origin);
+  const Pc2Field* ftime = find_field(c, {"t", "time", "timestamp", "time_offset", "timeOffset"}, origin);
 
   const std::uint64_t packed_row = std::uint64_t{c.width} * c.point_step;
   const std::uint64_t row_step = (c.row_step == 0 && c.height == 1) ? packed_row : c.row_step;

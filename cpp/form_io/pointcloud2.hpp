@@ -13,7 +13,7 @@ namespace form::io {
 // sensor_msgs/PointField datatypes.
 enum PointFieldType : std::uint8_t { kInt8 = 1, kUint8, kInt16, kUint16, kInt32, kUint32, kFloat32, kFloat64 };
 
-struct PointField {
+struct Pc2Field {
   std::string name;
   std::uint32_t offset = 0;
   std::uint8_t datatype = 0;
@@ -25,7 +25,7 @@ struct PointCloud2 {
   std::string frame_id;
   std::uint32_t height = 0;
   std::uint32_t width = 0;
-  std::vector<PointField> fields;
+  std::vector<Pc2Field> fields;
   bool is_bigendian = false;
   std::uint32_t point_step = 0;
   std::uint32_t row_step = 0;
@@ -34,7 +34,7 @@ struct PointCloud2 {
   bool is_dense = false;
 };
 
-// Bytes of one element of a PointField datatype; 0 for an unknown type.
+// Bytes of one element of a Pc2Field datatype; 0 for an unknown type.
 std::size_t point_field_size(std::uint8_t datatype);
 
 // Decodes a ROS 1 serialized sensor_msgs/PointCloud2. `data` of the result points into

@@ -18,7 +18,7 @@ struct Cloud {
   std::uint32_t sec = 0, nsec = 0;
   std::string frame_id = "lidar";
   std::uint32_t height = 1, width = 0;
-  std::vector<io::PointField> fields;
+  std::vector<io::Pc2Field> fields;
   bool is_bigendian = false;
   std::uint32_t point_step = 0, row_step = 0;
   std::vector<std::uint8_t> data;

@@ -27,7 +27,7 @@ Eigen::Vector3f point_at(int grid_row, int col, int rows, int cols) {
                          static_cast<float>(r * std::cos(elev) * std::sin(az)), static_cast<float>(r * std::sin(elev)));
 }
 
-io::PointField field(const char* name, std::uint32_t offset, std::uint8_t type) { return {name, offset, type, 1}; }
+io::Pc2Field field(const char* name, std::uint32_t offset, std::uint8_t type) { return {name, offset, type, 1}; }
 
 }  // namespace
 

@@ -79,7 +79,7 @@ TEST(PointCloud2, BigEndianPointData) {
   Cloud c = make_cloud(Layout::Hesai, 4, 8, 1600000000u, 0, &e);
   // Swap every field of every point to big-endian.
   for (std::size_t p = 0; p < c.width; ++p) {
-    for (const io::PointField& f : c.fields) {
+    for (const io::Pc2Field& f : c.fields) {
       std::uint8_t* at = c.data.data() + p * c.point_step + f.offset;
       std::reverse(at, at + io::point_field_size(f.datatype));
     }
