@@ -36,6 +36,15 @@ double mean_period(const io::Trajectory& t) {
 Aligned match_and_align(const io::Trajectory& gt_in, const io::Trajectory& est_in) {
   if (gt_in.empty()) throw form::Error("the ground truth has no poses");
   if (est_in.empty()) throw form::Error("the estimate has no poses");
+  // Matching walks both in time order; unsorted input would pair the wrong poses silently.
+  for (const auto* t : {&gt_in, &est_in}) {
+    for (size_t i = 1; i < t->size(); ++i) {
+      if (!((*t)[i].stamp > (*t)[i - 1].stamp)) {
+        throw form::Error(std::string(t == &gt_in ? "the ground truth" : "the estimate") +
+                          " stamps do not increase at pose " + std::to_string(i));
+      }
+    }
+  }
 
   // 1. Trim leading poses: first the estimate against gt_0, then gt against the new est_0.
   const io::Trajectory est(est_in.begin() + static_cast<std::ptrdiff_t>(

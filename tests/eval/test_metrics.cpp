@@ -230,5 +230,13 @@ TEST(Metrics, Se3AlignmentOnStraightPathUsesOrientations) {
   EXPECT_NEAR(r.rot_rmse_deg, 0.0, 1e-6);
 }
 
+TEST(Metrics, UnsortedTrajectoriesAreRejected) {
+  io::Trajectory gt(3), est(3);
+  for (int i = 0; i < 3; ++i) gt[static_cast<size_t>(i)].stamp = est[static_cast<size_t>(i)].stamp = i;
+  std::swap(est[0], est[2]);
+  EXPECT_THROW(match_and_align(gt, est), form::Error);
+  EXPECT_THROW(match_and_align(est, gt), form::Error);
+}
+
 }  // namespace
 }  // namespace form::eval

@@ -1,0 +1,60 @@
+// FORM on short simulated sequences: RTE_1 and RTE_30 stay under bounds set from
+// measurement (the CI version of `form demo`).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+
+#include "form/estimator.hpp"
+#include "form_eval/report.hpp"
+#include "form_sim/simulator.hpp"
+
+namespace form {
+namespace {
+
+struct Errors {
+  eval::EvalReport smoothed, causal;
+};
+
+Errors run(const sim::SimOptions& o, const Config& c) {
+  const sim::Simulator s(o);
+  Estimator est(c);
+  io::Trajectory gt, causal, smoothed;
+  for (int i = 0; i < s.num_scans(); ++i) {
+    const sim::SimScan scan = s.scan(i);
+    gt.push_back({scan.stamp, scan.pose});
+    causal.push_back({scan.stamp, est.register_scan(scan.scan, scan.stamp)});
+    for (const SmoothedPose& p : est.pop_smoothed()) smoothed.push_back({p.stamp, p.pose});
+  }
+  for (const SmoothedPose& p : est.window_poses()) smoothed.push_back({p.stamp, p.pose});
+  // Keyscans leave the window after later recent scans: restore time order.
+  std::sort(smoothed.begin(), smoothed.end(), [](const auto& a, const auto& b) { return a.stamp < b.stamp; });
+  return {eval::evaluate("smoothed", gt, smoothed), eval::evaluate("causal", gt, causal)};
+}
+
+// Urban drive, VLP-16, 6 s (about 60 m), real motion distortion, no deskew (the default).
+// Measured: RTE_1 0.023 m, RTE_30 0.2-0.4 m.
+TEST(OdometryOnSimulation, UrbanVlp16CarStaysUnderBounds) {
+  sim::SimOptions o;
+  o.sensor = "vlp16";
+  o.duration = 6.0;
+  const Errors e = run(o, Config());
+  ASSERT_EQ(e.smoothed.rte.size(), 2u);
+  EXPECT_LT(e.smoothed.rte[0].trans_rmse_m, 0.06);
+  EXPECT_LT(e.smoothed.rte[1].trans_rmse_m, 0.8);
+  EXPECT_GT(e.smoothed.rte[1].num_windows, 5);
+  EXPECT_LT(e.causal.rte[0].trans_rmse_m, 0.06);
+}
+
+// Without distortion the same drive is tracked to centimetres.
+TEST(OdometryOnSimulation, UndistortedDriveIsAccurate) {
+  sim::SimOptions o;
+  o.sensor = "vlp16";
+  o.duration = 6.0;
+  o.distortion = false;
+  const Errors e = run(o, Config());
+  EXPECT_LT(e.smoothed.rte[0].trans_rmse_m, 0.03);
+  EXPECT_LT(e.smoothed.rte[1].trans_rmse_m, 0.25);
+}
+
+}  // namespace
+}  // namespace form
