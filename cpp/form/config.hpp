@@ -23,9 +23,9 @@ struct Config {
 
   // --- Motion compensation (beyond the paper) ---
   // Deskew keypoints with the window's own velocity (needs per-point times), repaired
-  // once the next scan's pose is known. Off by default: it removes most of the error of
-  // fast car motion but can diverge where geometry is weak (README, measurements).
-  bool deskew = false;
+  // once the next scan's pose is known. On by default: it removes most of the error of
+  // fast motion on every simulated scene but the bumpiest (README, measurements).
+  bool deskew = true;
 
   // --- Sensor ---
   double min_range = 1.0;    // [m], returns closer than this are invalid
