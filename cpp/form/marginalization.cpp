@@ -31,7 +31,7 @@ LinearTerm marginalize(const Window& window, const Terms& terms, const std::vect
   if (keep.empty()) return prior;
 
   const DenseSystem sys = linearize(window, terms);
-  const int k = 6 * static_cast<int>(keep.size()), d = 6 * static_cast<int>(drop.size());
+  const int d = 6 * static_cast<int>(drop.size());
   auto gather = [&](const std::vector<int>& rows, const std::vector<int>& cols) {
     Eigen::MatrixXd out(6 * static_cast<int>(rows.size()), 6 * static_cast<int>(cols.size()));
     for (size_t i = 0; i < rows.size(); ++i)
@@ -62,7 +62,6 @@ LinearTerm marginalize(const Window& window, const Terms& terms, const std::vect
     prior.scans.push_back(window.ids[static_cast<size_t>(s)]);
     prior.lin.push_back(window.poses[static_cast<size_t>(s)]);
   }
-  (void)k;
   return prior;
 }
 
