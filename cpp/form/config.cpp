@@ -28,6 +28,11 @@ void validate(const Config& c) {
   require(std::isfinite(c.feature_sigma) && c.feature_sigma > 0, "feature_sigma", "must be > 0");
   require(std::isfinite(c.point_sigma) && c.point_sigma > 0, "point_sigma", "must be > 0");
   require(std::isfinite(c.first_pose_sigma) && c.first_pose_sigma > 0, "first_pose_sigma", "must be > 0");
+  require(std::isfinite(c.prediction_sigma) && c.prediction_sigma >= 0, "prediction_sigma", "must be >= 0 (0 = off)");
+  require(std::isfinite(c.prediction_sigma_deg) && c.prediction_sigma_deg >= 0, "prediction_sigma_deg",
+          "must be >= 0 (0 = off)");
+  require((c.prediction_sigma > 0) == (c.prediction_sigma_deg > 0), "prediction_sigma",
+          "and prediction_sigma_deg must both be > 0 or both 0");
   require(c.max_lm_iterations >= 1, "max_lm_iterations", "must be >= 1");
   require(c.max_num_keyscans >= 1, "max_num_keyscans", "must be >= 1");
   require(c.max_num_recent_scans >= 1, "max_num_recent_scans", "must be >= 1");

@@ -44,6 +44,12 @@ struct Config {
   // 1.0 (not the authors' 0.1) measured best on every simulated scene (README).
   double point_sigma = 1.0;
   double first_pose_sigma = 1e-3;  // prior on the first pose
+  // A weak prior of the newest pose towards its constant-velocity prediction while it is
+  // registered (beyond the paper). Matches outweigh it wherever the scene constrains the
+  // pose; where it does not (a corridor's axis) it keeps the prediction instead of letting
+  // the pose slide (measured, README). 0 turns it off.
+  double prediction_sigma = 0.1;      // translation [m]
+  double prediction_sigma_deg = 0.5;  // rotation [deg]
   int max_lm_iterations = 20;      // Levenberg-Marquardt iterations per solve
 
   // --- Keyscans and map (Sec. III-C) ---

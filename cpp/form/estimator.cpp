@@ -3,9 +3,11 @@
 #include <tbb/task_arena.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <map>
+#include <numbers>
 #include <string>
 
 #include "form/deskew.hpp"
@@ -22,6 +24,15 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
+
+// How many earlier ICP poses are checked for a cycle (cycles of up to this period).
+constexpr int kCycleMemory = 4;
+bool returns_to(const std::array<Pose, kCycleMemory>& seen, int num_seen, const Pose& pose, double threshold) {
+  for (int i = 0; i < std::min(num_seen, kCycleMemory); ++i) {
+    if (local(seen[static_cast<size_t>(i)], pose).norm() < threshold) return true;
+  }
+  return false;
+}
 
 // A scan in the window: its keypoints in its own frame, and which of them are map points.
 struct WindowScan {
@@ -151,11 +162,32 @@ struct Estimator::Impl {
     return predict_constant_velocity(prev2, prev1, stamp);
   }
 
+  // The newest pose's weak prior on its prediction (Config::prediction_sigma). Only while
+  // the scan is registered: it regularizes the ICP step, and later solves keep what the
+  // matches could not move.
+  LinearTerm prediction_prior(int k, const Pose& predicted) const {
+    LinearTerm t;
+    if (config.prediction_sigma <= 0) return t;
+    const double sr = config.prediction_sigma_deg * std::numbers::pi / 180.0, st = config.prediction_sigma;
+    t.scans = {k};
+    t.lin = {predicted};
+    t.H = Eigen::MatrixXd::Zero(6, 6);
+    t.H.diagonal() << Eigen::Vector3d::Constant(1.0 / (sr * sr)), Eigen::Vector3d::Constant(1.0 / (st * st));
+    t.b = Eigen::VectorXd::Zero(6);
+    return t;
+  }
+
   // Sec. III-B: ICP iterations on the semi-linearized window, then the full solve.
   void optimize(int k) {
     const int kslot = static_cast<int>(scans.size()) - 1;
     Window w = view();
     std::vector<char> variable(scans.size(), config.disable_smoothing ? 0 : 1);
+    // The gauge: match factors only fix the poses relative to each other, and the marginal
+    // prior fixes the absolute frame ever more weakly as the run ages (its linearization
+    // point falls behind), so a free window drifts as a whole between scans (measured: the
+    // oldest pose moved 7.6 mm a scan after 300 scans, 0.04 mm after 50). Holding the
+    // oldest pose, which has been smoothed longest, ties the window to the world frame.
+    if (kslot > 0) variable[0] = 0;
     variable[static_cast<size_t>(kslot)] = 1;
 
     // Previous matches and the prior do not touch scan k: linearize them once per scan.
@@ -174,6 +206,12 @@ struct Estimator::Impl {
     stats.ms_semilinear += ms_since(t_cache);
 
     const std::vector<Pose> smoothed = w.poses;
+    const LinearTerm prediction = prediction_prior(k, w.poses[static_cast<size_t>(kslot)]);
+    // Poses the loop has already produced: matching can flip a few correspondences back
+    // and forth, so the pose cycles between nearby values and never settles. Returning to
+    // an earlier pose means the loop has converged as far as matching allows.
+    std::array<Pose, kCycleMemory> seen;
+    int num_seen = 0;
     for (int it = 0; it < config.max_num_rematches; ++it) {
       auto t0 = Clock::now();
       match_scan(scans.back().features, w.poses[static_cast<size_t>(kslot)], k, planar_map, point_map,
@@ -183,6 +221,7 @@ struct Estimator::Impl {
       Terms terms = make_terms();
       for (const PairFactor& f : matches.factors) terms.factors.push_back(&f);
       if (!cached.empty()) terms.linear.push_back(&cached);
+      if (!prediction.empty()) terms.linear.push_back(&prediction);
       const Pose before = w.poses[static_cast<size_t>(kslot)];
       // Each iteration starts from the smoothed poses of the last full solve (paper: not
       // from the previous semi-linearized result), keeping only the new pose.
@@ -195,6 +234,12 @@ struct Estimator::Impl {
       stats.ms_semilinear += ms_since(t0);
       stats.icp_iterations = it + 1;
       if (local(before, after).norm() < config.new_pose_threshold) break;
+      if (returns_to(seen, num_seen, after, config.new_pose_threshold)) {
+        stats.icp_cycles = 1;
+        break;
+      }
+      seen[static_cast<size_t>(num_seen % kCycleMemory)] = before;
+      ++num_seen;
     }
 
     // Full nonlinear solve with every factor relinearized.
@@ -202,6 +247,7 @@ struct Estimator::Impl {
     // Filtering ablation: the other poses are fixed, so their factors are constant.
     Terms all = config.disable_smoothing ? make_terms() : old_terms;
     for (const PairFactor& f : matches.factors) all.factors.push_back(&f);
+    if (!prediction.empty()) all.linear.push_back(&prediction);
     stats.full_lm_iterations = solve(w, all, variable, config.max_lm_iterations).iterations;
     store(w);
     stats.ms_full += ms_since(t0);

@@ -35,6 +35,7 @@ struct ScanStats {
   int planar_matches = 0;  // in the last ICP iteration
   int point_matches = 0;
   int icp_iterations = 0;
+  int icp_cycles = 0;  // 1 when the ICP loop stopped on returning to an earlier pose
   int semilinear_lm_iterations = 0;  // summed over the ICP loop
   int full_lm_iterations = 0;
   int window_size = 0;  // poses in the window after marginalization

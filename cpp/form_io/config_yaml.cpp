@@ -43,6 +43,8 @@ const std::vector<Param>& params() {
       {"feature_sigma", &Config::feature_sigma, "standard deviation of the point-to-plane residuals [m]"},
       {"point_sigma", &Config::point_sigma, "standard deviation of the point-to-point residuals [m]"},
       {"first_pose_sigma", &Config::first_pose_sigma, "standard deviation of the prior on the first pose"},
+      {"prediction_sigma", &Config::prediction_sigma, "prior of the newest pose on its constant-velocity prediction [m] (0 = off)"},
+      {"prediction_sigma_deg", &Config::prediction_sigma_deg, "rotation part of that prior [deg]"},
       {"max_lm_iterations", &Config::max_lm_iterations, "Levenberg-Marquardt iterations per solve"},
       {"max_num_keyscans", &Config::max_num_keyscans, "N_key: maximum keyscans in the window"},
       {"max_num_recent_scans", &Config::max_num_recent_scans, "N_recent: recent scans in the window"},

@@ -34,9 +34,9 @@ TEST(HardScenes, LongCorridor) {
   const RunErrors e = run_and_compare(simulated(sim), 10.0, [&](double t) { return sim.pose_at(t); });
   report("corridor", e);
   EXPECT_EQ(e.rejected, 0);
-  // Degenerate along the axis: loose bound. Measured max error 0.59 m without deskew and
-  // 1.10 m with it (the default): the axial velocity is poorly observed here, and deskew
-  // follows it (README, "Choices made by measurement").
+  // Degenerate along the axis: loose bound. Measured max error 0.98 m with the defaults;
+  // without the prediction prior (prediction_sigma = 0) the pose slides: 9.2 m (README,
+  // "Choices made by measurement").
   EXPECT_LT(e.max_translation, 0.15 * e.path_length + 0.3);
 }
 
