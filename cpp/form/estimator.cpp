@@ -15,6 +15,7 @@
 #include "form/matching.hpp"
 #include "form/motion_prior.hpp"
 #include "form/smoother.hpp"
+#include "form/time_budget.hpp"
 #include "form/voxel_map.hpp"
 
 namespace form {
@@ -55,13 +56,35 @@ struct Estimator::Impl {
   int rows = 0, cols = 0;
   Pose current = Pose::Identity();
   ScanStats stats;
+  TimeBudgetParams budget_params;
+  TimeBudgetState budget;
+  BudgetCaps caps;                   // for the scan being registered
+  Clock::time_point scan_start;
 
   explicit Impl(const Config& c)
       : config(c),
         arena(c.num_threads > 0 ? c.num_threads : tbb::task_arena::automatic),
         keyscans(c),
         planar_map(c.max_dist_matching),
-        point_map(c.max_dist_matching) {}
+        point_map(c.max_dist_matching) {
+    budget_params.budget_ms = c.time_budget_ms;
+  }
+
+  bool budget_on() const { return budget_params.budget_ms > 0; }
+
+  // With a budget, N_planar is scaled by the controller's fraction.
+  Config extraction_config() const {
+    Config c = config;
+    if (budget_on()) c.planar_feats_per_sector = scaled_feature_cap(c.planar_feats_per_sector, caps.feature_fraction);
+    return c;
+  }
+
+  // Budget: no ICP iteration starts that would end past the deadline (judged by the
+  // last iteration's time), once the minimum number has run.
+  bool icp_out_of_time(int done, double last_iteration_ms) const {
+    if (!budget_on() || done < caps.min_icp_iterations) return false;
+    return ms_since(scan_start) + last_iteration_ms > caps.icp_deadline_ms;
+  }
 
   double weight() const { return 1.0 / (config.feature_sigma * config.feature_sigma); }
   double point_weight() const { return 1.0 / (config.point_sigma * config.point_sigma); }
@@ -176,6 +199,7 @@ struct Estimator::Impl {
     const std::vector<Pose> smoothed = w.poses;
     for (int it = 0; it < config.max_num_rematches; ++it) {
       auto t0 = Clock::now();
+      const auto t_iteration = t0;
       match_scan(scans.back().features, w.poses[static_cast<size_t>(kslot)], k, planar_map, point_map,
                  config.max_dist_matching, matches);
       stats.ms_match += ms_since(t0);
@@ -195,7 +219,12 @@ struct Estimator::Impl {
       stats.ms_semilinear += ms_since(t0);
       stats.icp_iterations = it + 1;
       if (local(before, after).norm() < config.new_pose_threshold) break;
+      if (it + 1 < config.max_num_rematches && icp_out_of_time(it + 1, ms_since(t_iteration))) {
+        stats.icp_budget_stop = true;
+        break;
+      }
     }
+    icp_end_ms = ms_since(scan_start);
 
     // Full nonlinear solve with every factor relinearized.
     const auto t0 = Clock::now();
@@ -247,13 +276,20 @@ struct Estimator::Impl {
     std::erase_if(scans, [&](const WindowScan& s) { return is_leaving(s.id); });
   }
 
+  double icp_end_ms = 0.0;  // elapsed time in the scan when the ICP loop ended
+
   Pose register_scan(const Scan& scan, double stamp) {
     const auto t_start = Clock::now();
+    scan_start = t_start;
     check_input(scan, stamp);
     stats = ScanStats{};
+    caps = budget_caps(budget_params, budget);
     auto t0 = Clock::now();
-    Features features = extract_features(scan, config);
+    ExtractTimes extract_times;
+    Features features = extract_features(scan, budget_on() ? extraction_config() : config, &extract_times);
     stats.ms_extract = ms_since(t0);
+    stats.ms_normals = extract_times.ms_normals;
+    stats.feature_fraction = caps.feature_fraction;
     if (features.size() == 0) {
       throw Error("scan has no features (" + std::to_string(count_valid(scan)) +
                   " valid points); check min_range/max_range and the grid layout");
@@ -310,6 +346,12 @@ struct Estimator::Impl {
     stats.keyscans = static_cast<int>(keyscans.keyscans().size());
     stats.map_points = static_cast<int>(planar_map.size() + point_map.size());
     stats.ms_total = ms_since(t_start);
+    if (budget_on()) {
+      stats.late = stats.ms_total > budget_params.budget_ms;
+      // The first scan has no ICP loop: its time after matching counts as tail.
+      const double tail = k == 0 ? 0.0 : stats.ms_total - icp_end_ms;
+      budget = update_time_budget(budget_params, budget, stats.ms_total, tail);
+    }
     return current;
   }
 };

@@ -41,6 +41,11 @@ struct ScanStats {
   int keyscans = 0;
   int map_points = 0;
   double ms_extract = 0, ms_map = 0, ms_match = 0, ms_semilinear = 0, ms_full = 0, ms_marginalize = 0, ms_total = 0;
+  double ms_normals = 0;  // the normal-estimation part of ms_extract
+  // Real-time budget (Config::time_budget_ms; defaults when it is off).
+  double feature_fraction = 1.0;  // share of planar_feats_per_sector this scan used
+  bool icp_budget_stop = false;   // the ICP loop stopped at the budget's deadline
+  bool late = false;              // ms_total exceeded the budget
 };
 
 class Estimator {

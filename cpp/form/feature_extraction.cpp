@@ -4,6 +4,7 @@
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 
+#include <chrono>
 #include <string>
 
 #include "form/curvature.hpp"
@@ -47,6 +48,15 @@ struct RowScratch {
 
 // Runs in the caller's TBB arena (the pipeline limits threads with a task_arena).
 Features extract_features(const Scan& scan, const Config& user_config) {
+  return extract_features(scan, user_config, nullptr);
+}
+
+Features extract_features(const Scan& scan, const Config& user_config, ExtractTimes* times) {
+  using Clock = std::chrono::steady_clock;
+  const auto ms_between = [](Clock::time_point a, Clock::time_point b) {
+    return std::chrono::duration<double, std::milli>(b - a).count();
+  };
+  const auto t_start = Clock::now();
   validate(user_config);
   check_scan(scan, user_config);
   // A single-row scan has no adjacent scanline, so no normal can exist: planar
@@ -102,6 +112,7 @@ Features extract_features(const Scan& scan, const Config& user_config) {
     for (int i = 0; i < k.planar; ++i) out.planar_index.push_back(scan.index(r, row_picks[i]));
     for (int i = k.planar; i < k.planar + k.point; ++i) out.point_index.push_back(scan.index(r, row_picks[i]));
   }
+  const auto t_normals = Clock::now();
   out.planar_normals.resize(num_cand);
   std::vector<std::uint8_t> ok(num_cand, 0);
   tbb::parallel_for(tbb::blocked_range<size_t>(0, num_cand, 64), [&](const tbb::blocked_range<size_t>& range) {
@@ -129,6 +140,11 @@ Features extract_features(const Scan& scan, const Config& user_config) {
   for (const int idx : out.planar_index) out.planar_points.push_back(scan.points[static_cast<size_t>(idx)].cast<double>());
   out.point_points.reserve(num_points);
   for (const int idx : out.point_index) out.point_points.push_back(scan.points[static_cast<size_t>(idx)].cast<double>());
+  if (times != nullptr) {
+    const auto t_end = Clock::now();
+    times->ms_select = ms_between(t_start, t_normals);
+    times->ms_normals = ms_between(t_normals, t_end);
+  }
   return out;
 }
 

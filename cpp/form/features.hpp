@@ -22,4 +22,13 @@ struct Features {
 // point features where planar ones are absent.
 Features extract_features(const Scan& scan, const Config& config);
 
+// Where extraction spent its time [ms]: validity, curvature and selection, then the
+// normals of the planar candidates.
+struct ExtractTimes {
+  double ms_select = 0.0;
+  double ms_normals = 0.0;
+};
+// The same, also filling `times` when it is not null.
+Features extract_features(const Scan& scan, const Config& config, ExtractTimes* times);
+
 }  // namespace form

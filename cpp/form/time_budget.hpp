@@ -1,0 +1,52 @@
+#pragma once
+// Real-time budget (beyond the paper): when scans take longer than `time_budget_ms`, the
+// next scans use fewer planar features per sector, and the ICP loop stops once the next
+// iteration would not fit in the budget. A slow computer then loses accuracy gradually
+// instead of falling behind the sensor.
+//
+// The controller is pure: it takes measured times as input and returns the caps for the
+// next scan, so tests drive it with synthetic times. The estimator feeds it wall-clock
+// times, which makes results with a budget depend on the machine and its load (not
+// deterministic); with the budget off (0) nothing here runs.
+#include <limits>
+
+namespace form {
+
+struct TimeBudgetParams {
+  double budget_ms = 0.0;     // per-scan budget of Estimator::register_scan; 0 = off
+  double min_fraction = 0.2;  // lower bound on the share of N_planar kept
+  double smoothing = 0.3;     // weight of the newest scan in the running mean time
+  double target = 0.9;        // shrinking or growing aims at this share of the budget
+  double grow_below = 0.75;   // grow only when the mean is below this share (hysteresis band)
+  double max_shrink = 0.5;    // the fraction changes by at most these factors per scan
+  double max_grow = 1.25;
+  int min_icp_iterations = 2;  // the deadline never stops ICP before this many iterations
+};
+
+struct TimeBudgetState {
+  double fraction = 1.0;  // share of N_planar for the next scan, in [min_fraction, 1]
+  double mean_ms = 0.0;   // running mean scan time, rescaled when the fraction changes
+  double tail_ms = 0.0;   // running mean time after the ICP loop (full solve, window)
+  int scans = 0;          // scans measured
+};
+
+// What the next scan may use.
+struct BudgetCaps {
+  double feature_fraction = 1.0;
+  // Elapsed time in the scan [ms] after which no further ICP iteration starts.
+  double icp_deadline_ms = std::numeric_limits<double>::infinity();
+  int min_icp_iterations = 1;
+};
+
+// One step of the controller: the state after a scan that took `scan_ms` in total, of
+// which `tail_ms` came after the ICP loop.
+TimeBudgetState update_time_budget(const TimeBudgetParams& params, const TimeBudgetState& state, double scan_ms,
+                                   double tail_ms);
+
+// Caps for the next scan (no caps when the budget is off).
+BudgetCaps budget_caps(const TimeBudgetParams& params, const TimeBudgetState& state);
+
+// N_planar scaled by the fraction, at least 1 (0 stays 0).
+int scaled_feature_cap(int cap, double fraction);
+
+}  // namespace form

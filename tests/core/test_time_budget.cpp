@@ -1,0 +1,202 @@
+// The real-time budget: the controller driven by synthetic scan times (no clock), and
+// the estimator with a budget it cannot meet or one it never reaches.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "form/error.hpp"
+#include "form/estimator.hpp"
+#include "form/time_budget.hpp"
+#include "synthetic_scene.hpp"
+
+namespace form {
+namespace {
+
+// A scan costing a fixed part plus a part proportional to the features kept.
+double affine_cost(double fraction, double fixed_ms, double per_feature_ms) { return fixed_ms + per_feature_ms * fraction; }
+
+TimeBudgetParams params_with(double budget_ms) {
+  TimeBudgetParams p;
+  p.budget_ms = budget_ms;
+  return p;
+}
+
+TEST(TimeBudget, OffGivesNoCaps) {
+  const TimeBudgetParams p;  // budget 0
+  TimeBudgetState s;
+  for (int i = 0; i < 5; ++i) s = update_time_budget(p, s, 1000.0, 100.0);
+  EXPECT_EQ(s.fraction, 1.0);
+  EXPECT_EQ(s.scans, 0);
+  const BudgetCaps caps = budget_caps(p, s);
+  EXPECT_EQ(caps.feature_fraction, 1.0);
+  EXPECT_TRUE(std::isinf(caps.icp_deadline_ms));
+}
+
+TEST(TimeBudget, OverBudgetShrinksMonotoneToTheLowerBound) {
+  const TimeBudgetParams p = params_with(10.0);
+  TimeBudgetState s;
+  double prev = 1.0;
+  for (int i = 0; i < 50; ++i) {
+    // Even the smallest fraction costs 30 ms: the controller must stop at min_fraction.
+    s = update_time_budget(p, s, affine_cost(s.fraction, 30.0, 20.0), 2.0);
+    EXPECT_LE(s.fraction, prev) << "scan " << i;
+    EXPECT_GE(s.fraction, p.min_fraction);
+    prev = s.fraction;
+  }
+  EXPECT_DOUBLE_EQ(s.fraction, p.min_fraction);
+  // A step halves at most.
+  TimeBudgetState one = update_time_budget(p, TimeBudgetState{}, 1000.0, 0.0);
+  EXPECT_DOUBLE_EQ(one.fraction, p.max_shrink);
+}
+
+TEST(TimeBudget, SettlesUnderBudgetWithoutOscillating) {
+  const TimeBudgetParams p = params_with(30.0);
+  TimeBudgetState s;
+  std::vector<double> fractions;
+  for (int i = 0; i < 200; ++i) {
+    s = update_time_budget(p, s, affine_cost(s.fraction, 5.0, 45.0), 3.0);
+    fractions.push_back(s.fraction);
+  }
+  // Settled inside the band [grow_below, 1] x budget and never moved back up.
+  const double settled_ms = affine_cost(s.fraction, 5.0, 45.0);
+  EXPECT_LE(settled_ms, p.budget_ms);
+  EXPECT_GE(settled_ms, p.grow_below * p.budget_ms);
+  for (size_t i = 1; i < fractions.size(); ++i) EXPECT_LE(fractions[i], fractions[i - 1]) << "scan " << i;
+  EXPECT_EQ(fractions[50], fractions.back());  // steady after a few scans
+  const BudgetCaps caps = budget_caps(p, s);
+  EXPECT_NEAR(caps.icp_deadline_ms, 30.0 - 3.0, 1e-9);
+  EXPECT_EQ(caps.min_icp_iterations, p.min_icp_iterations);
+}
+
+TEST(TimeBudget, NoisySteadyLoadChangesDirectionRarely) {
+  const TimeBudgetParams p = params_with(30.0);
+  TimeBudgetState s;
+  std::mt19937 rng(7);
+  std::normal_distribution<double> noise(1.0, 0.05);  // 5 % jitter
+  int reversals = 0, last_sign = 0;
+  for (int i = 0; i < 500; ++i) {
+    const double before = s.fraction;
+    s = update_time_budget(p, s, affine_cost(s.fraction, 5.0, 45.0) * noise(rng), 3.0);
+    const int sign = s.fraction > before ? 1 : s.fraction < before ? -1 : 0;
+    if (sign != 0 && last_sign != 0 && sign != last_sign) ++reversals;
+    if (sign != 0) last_sign = sign;
+  }
+  EXPECT_LE(reversals, 2);
+  EXPECT_LE(affine_cost(s.fraction, 5.0, 45.0), 1.1 * p.budget_ms);
+}
+
+TEST(TimeBudget, RecoversToFullWhenUnderBudget) {
+  const TimeBudgetParams p = params_with(20.0);
+  TimeBudgetState s;
+  for (int i = 0; i < 30; ++i) s = update_time_budget(p, s, 80.0, 5.0);  // a slow spell
+  ASSERT_DOUBLE_EQ(s.fraction, p.min_fraction);
+  double prev = s.fraction;
+  for (int i = 0; i < 60; ++i) {
+    s = update_time_budget(p, s, affine_cost(s.fraction, 2.0, 10.0), 1.0);  // fast again
+    EXPECT_GE(s.fraction, prev);
+    prev = s.fraction;
+  }
+  EXPECT_EQ(s.fraction, 1.0);
+}
+
+TEST(TimeBudget, ScaledFeatureCap) {
+  EXPECT_EQ(scaled_feature_cap(50, 1.0), 50);
+  EXPECT_EQ(scaled_feature_cap(50, 0.2), 10);
+  EXPECT_EQ(scaled_feature_cap(50, 0.001), 1);
+  EXPECT_EQ(scaled_feature_cap(0, 0.5), 0);
+}
+
+TEST(TimeBudget, ConfigValidation) {
+  Config c;
+  c.time_budget_ms = -1.0;
+  EXPECT_THROW(validate(c), Error);
+  try {
+    validate(c);
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("time_budget_ms"), std::string::npos);
+  }
+  c.time_budget_ms = std::nan("");
+  EXPECT_THROW(Estimator{c}, Error);
+}
+
+struct StreetRun {
+  std::vector<Pose> causal, truth;
+  std::vector<ScanStats> stats;
+};
+
+StreetRun run_street(const Config& config, int num_scans) {
+  const test::StreetScene scene(3);
+  const test::Sensor sensor;
+  Estimator est(config);
+  StreetRun out;
+  const Pose origin_inv = test::street_pose(0).inverse();
+  for (int i = 0; i < num_scans; ++i) {
+    const double t = 0.1 * i;
+    const Pose gt = test::street_pose(t);
+    out.truth.push_back(origin_inv * gt);
+    out.causal.push_back(est.register_scan(test::render(scene, sensor, gt, 0.02, 100u + static_cast<unsigned>(i)), t));
+    out.stats.push_back(est.last_stats());
+  }
+  return out;
+}
+
+double rms_error(const StreetRun& r) {
+  double sum = 0;
+  for (size_t i = 0; i < r.causal.size(); ++i) sum += (r.causal[i].translation() - r.truth[i].translation()).squaredNorm();
+  return std::sqrt(sum / static_cast<double>(r.causal.size()));
+}
+
+TEST(TimeBudget, EstimatorDegradesGracefullyUnderATinyBudget) {
+  constexpr int kScans = 20;
+  const StreetRun full = run_street(Config(), kScans);
+  Config tight;
+  tight.time_budget_ms = 0.01;  // no machine registers a scan this fast
+  const StreetRun cut = run_street(tight, kScans);
+
+  // Every scan is late, so the fraction shrinks to its bound and ICP stops at its minimum.
+  const TimeBudgetParams p;
+  for (const ScanStats& s : cut.stats) EXPECT_TRUE(s.late);
+  EXPECT_DOUBLE_EQ(cut.stats.back().feature_fraction, p.min_fraction);
+  int stopped = 0;
+  for (size_t i = 1; i < cut.stats.size(); ++i) {
+    EXPECT_LE(cut.stats[i].icp_iterations, p.min_icp_iterations);
+    stopped += cut.stats[i].icp_budget_stop ? 1 : 0;
+  }
+  EXPECT_GT(stopped, 0);
+  const int full_planar = full.stats.back().planar_features;
+  const int cut_planar = cut.stats.back().planar_features;
+  EXPECT_LT(cut_planar, 0.6 * full_planar) << full_planar << " -> " << cut_planar;
+  for (const ScanStats& s : full.stats) {
+    EXPECT_FALSE(s.late);
+    EXPECT_EQ(s.feature_fraction, 1.0);
+    EXPECT_FALSE(s.icp_budget_stop);
+  }
+
+  // Still tracking: measured 2.4 mm full (3754 planar) and 4.0 mm with the budget (1736 planar),
+  // 20 scans over 11 m.
+  const double e_full = rms_error(full), e_cut = rms_error(cut);
+  std::printf("street 20 scans: full %.4f m (%d planar), tiny budget %.4f m (%d planar)\n", e_full, full_planar,
+              e_cut, cut_planar);
+  EXPECT_LT(e_full, 0.01);
+  EXPECT_LT(e_cut, 0.03);
+}
+
+TEST(TimeBudget, UnreachedBudgetLeavesTheTrajectoryUnchanged) {
+  // A budget no scan reaches runs the controller but never caps anything: bit-identical
+  // to the budget off (itself the pipeline before the budget existed).
+  constexpr int kScans = 8;
+  const StreetRun off = run_street(Config(), kScans);
+  Config loose;
+  loose.time_budget_ms = 1e9;
+  const StreetRun on = run_street(loose, kScans);
+  for (int i = 0; i < kScans; ++i) {
+    EXPECT_EQ(off.causal[i].matrix(), on.causal[i].matrix()) << "scan " << i;
+    EXPECT_EQ(off.stats[i].planar_features, on.stats[i].planar_features);
+    EXPECT_EQ(off.stats[i].icp_iterations, on.stats[i].icp_iterations);
+    EXPECT_FALSE(on.stats[i].late);
+  }
+}
+
+}  // namespace
+}  // namespace form
