@@ -27,6 +27,7 @@ struct RunArgs {
   int start = 0;
   int max_scans = 0;
   int threads = -1;
+  double budget_ms = -1;
   double min_range = -1, max_range = -1;
   bool map = false;
   bool keypoints = false;
@@ -41,6 +42,7 @@ void run(const RunArgs& a) {
   Config config;
   if (!a.config_file.empty()) config = io::load_config(a.config_file);
   if (a.threads >= 0) config.num_threads = a.threads;
+  if (a.budget_ms >= 0) config.time_budget_ms = a.budget_ms;
   if (a.min_range >= 0) config.min_range = a.min_range;
   if (a.max_range >= 0) config.max_range = a.max_range;
   validate(config);
@@ -120,6 +122,9 @@ void add_run_command(CLI::App& app) {
   sub->add_option("--start", args->start, "skip this many scans first");
   sub->add_option("-n,--max-scans", args->max_scans, "stop after this many scans (0 = all)");
   sub->add_option("-j,--threads", args->threads, "worker threads (0 = all cores)");
+  sub->add_option("--budget-ms", args->budget_ms,
+                  "real-time budget per scan [ms]: later scans use fewer features and ICP iterations when over it "
+                  "(0 = off, the default; results then depend on the machine)");
   sub->add_option("--ground-truth", args->ground_truth, "evaluate against this trajectory (TUM, KITTI or evalio CSV)");
   sub->add_option("--gt-format", args->gt_format, "auto, tum, kitti or csv")->capture_default_str();
   sub->add_flag("--map", args->map, "also write map.ply (map points with scan index and feature type)");

@@ -50,6 +50,7 @@ const std::vector<Param>& params() {
       {"keyscan_match_ratio", &Config::keyscan_match_ratio, "delta_key: keyscan criterion threshold (Eq. 5)"},
       {"min_dist_map", &Config::min_dist_map, "delta_map: keypoints farther than this from the map join it [m]"},
       {"num_threads", &Config::num_threads, "worker threads (0 = all cores)"},
+      {"time_budget_ms", &Config::time_budget_ms, "real-time budget per scan [ms]: fewer features and ICP iterations when over it (0 = off; not deterministic)"},
   };
   return kParams;
 }

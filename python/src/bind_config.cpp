@@ -19,7 +19,8 @@ namespace {
   X(max_range) X(max_dist_matching) X(new_pose_threshold) X(max_num_rematches) X(disable_smoothing)            \
   X(feature_sigma) X(point_sigma) X(first_pose_sigma) X(max_lm_iterations) X(max_num_keyscans)              \
   X(max_num_recent_scans)                                                                                    \
-  X(max_steps_unused_keyscan) X(keyscan_match_ratio) X(min_dist_map) X(num_threads)
+  X(max_steps_unused_keyscan) X(keyscan_match_ratio) X(min_dist_map) X(num_threads)           \
+  X(time_budget_ms)
 
 std::string type_name(const pyb::handle& v) { return pyb::str(pyb::type::of(v).attr("__name__")); }
 bool is_bool(const pyb::handle& v) {

@@ -52,6 +52,10 @@ pyb::dict stats_dict(const ScanStats& s) {
   d["ms_full"] = s.ms_full;
   d["ms_marginalize"] = s.ms_marginalize;
   d["ms_total"] = s.ms_total;
+  d["ms_normals"] = s.ms_normals;
+  d["feature_fraction"] = s.feature_fraction;
+  d["icp_budget_stop"] = s.icp_budget_stop;
+  d["late"] = s.late;
   return d;
 }
 
@@ -94,6 +98,10 @@ void bind_results(pyb::module_& m) {
       .def_readonly("ms_full", &ScanStats::ms_full)
       .def_readonly("ms_marginalize", &ScanStats::ms_marginalize)
       .def_readonly("ms_total", &ScanStats::ms_total)
+      .def_readonly("ms_normals", &ScanStats::ms_normals, "normal estimation, part of ms_extract")
+      .def_readonly("feature_fraction", &ScanStats::feature_fraction, "share of planar_feats_per_sector used (time budget)")
+      .def_readonly("icp_budget_stop", &ScanStats::icp_budget_stop, "ICP stopped at the time budget's deadline")
+      .def_readonly("late", &ScanStats::late, "ms_total exceeded time_budget_ms")
       .def("to_dict", &stats_dict)
       .def("__repr__", [](const ScanStats& s) {
         return "form.ScanStats(scan=" + std::to_string(s.scan) + ", planar=" + std::to_string(s.planar_features) +
