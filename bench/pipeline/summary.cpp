@@ -82,6 +82,7 @@ Metrics summarize(const RunRecord& run, const io::Trajectory& gt, double input_m
   m.emplace_back("ms_mean", run.wall_ms.empty() ? kNaN : total_ms / static_cast<double>(run.wall_ms.size()));
   // Stage means add up to ms_mean (ms_other: prediction, deskewing, window bookkeeping).
   m.emplace_back("ms_extract", mean_of(st, [](const ScanStats& s) { return s.ms_extract; }));
+  m.emplace_back("ms_normals", mean_of(st, [](const ScanStats& s) { return s.ms_normals; }));  // part of ms_extract
   m.emplace_back("ms_map", mean_of(st, [](const ScanStats& s) { return s.ms_map; }));
   m.emplace_back("ms_match", mean_of(st, [](const ScanStats& s) { return s.ms_match; }));
   m.emplace_back("ms_semilinear", mean_of(st, [](const ScanStats& s) { return s.ms_semilinear; }));

@@ -17,7 +17,7 @@ struct Column {
 // Time: Hz over the whole run, per-scan wall time, then the estimator's stage means.
 const std::vector<Column> kTimeColumns = {
     {"Hz", "hz", 2},          {"med ms", "ms_median", 1}, {"p95 ms", "ms_p95", 1},   {"extract", "ms_extract", 1},
-    {"map", "ms_map", 1},     {"match", "ms_match", 1},   {"semilin", "ms_semilinear", 1}, {"full", "ms_full", 1},
+    {"normals", "ms_normals", 1}, {"map", "ms_map", 1},     {"match", "ms_match", 1},   {"semilin", "ms_semilinear", 1}, {"full", "ms_full", 1},
     {"marg", "ms_marginalize", 2}, {"other", "ms_other", 2}, {"icp it", "icp_iterations", 1}};
 
 const std::vector<Column> kQualityColumns = {
@@ -29,7 +29,7 @@ const std::vector<Column> kQualityColumns = {
 // Ratios new / old: < 1 is better for times, memory and errors, > 1 for Hz.
 const std::vector<Column> kCompareColumns = {
     {"Hz", "hz", 3},           {"med ms", "ms_median", 3},  {"p95 ms", "ms_p95", 3},      {"extract", "ms_extract", 3},
-    {"map", "ms_map", 3},      {"match", "ms_match", 3},    {"semilin", "ms_semilinear", 3}, {"full", "ms_full", 3},
+    {"normals", "ms_normals", 3}, {"map", "ms_map", 3},      {"match", "ms_match", 3},    {"semilin", "ms_semilinear", 3}, {"full", "ms_full", 3},
     {"marg", "ms_marginalize", 3}, {"features", "planar_features", 3}, {"matches", "planar_matches", 3},
     {"RSS d", "rss_delta_mib", 3}, {"RTE1 s", "rte1_smoothed_m", 3}, {"RTE30 s", "rte30_smoothed_m", 3}};
 

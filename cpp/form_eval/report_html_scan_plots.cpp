@@ -27,15 +27,30 @@ std::string timing_plot(const RunFolder& run, const RunMetrics& metrics, std::si
   plot.legend_outside = true;
   const std::vector<double>& x = column(run, "scan");
   std::vector<double> base(x.size(), 0.0);
+  // Runs that record ms_normals (part of ms_extract) show it as its own band.
+  const auto normals = run.stats.find("ms_normals");
+  const bool split = normals != run.stats.end() && normals->second.size() == x.size();
+  std::size_t color = 0;
   for (std::size_t k = 0; k < stages.size(); ++k) {
+    const std::vector<double>& ms = column(run, stages[k].first);
+    if (k == 0 && split) {
+      Series n;
+      n.name = "normals";
+      n.color = palette_color(color++);
+      n.style = SeriesStyle::Area;
+      n.x = x;
+      n.base = base;
+      for (std::size_t i = 0; i < x.size(); ++i) base[i] += normals->second[i];
+      n.y = base;
+      plot.series.push_back(std::move(n));
+    }
     Series s;
-    s.name = stages[k].second;
-    s.color = palette_color(k);
+    s.name = k == 0 && split ? "selection" : stages[k].second;
+    s.color = palette_color(color++);
     s.style = SeriesStyle::Area;
     s.x = x;
     s.base = base;
-    const std::vector<double>& ms = column(run, stages[k].first);
-    for (std::size_t i = 0; i < x.size(); ++i) base[i] += ms[i];
+    for (std::size_t i = 0; i < x.size(); ++i) base[i] += k == 0 && split ? ms[i] - normals->second[i] : ms[i];
     s.y = base;
     plot.series.push_back(std::move(s));
   }
