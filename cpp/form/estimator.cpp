@@ -231,7 +231,10 @@ struct Estimator::Impl {
     // Filtering ablation: the other poses are fixed, so their factors are constant.
     Terms all = config.disable_smoothing ? make_terms() : old_terms;
     for (const PairFactor& f : matches.factors) all.factors.push_back(&f);
-    stats.full_lm_iterations = solve(w, all, variable, config.max_lm_iterations).iterations;
+    const int lm_cap = caps.max_full_lm_iterations > 0 ? std::min(caps.max_full_lm_iterations, config.max_lm_iterations)
+                                                      : config.max_lm_iterations;
+    stats.lm_budget_cap = lm_cap < config.max_lm_iterations;
+    stats.full_lm_iterations = solve(w, all, variable, lm_cap).iterations;
     store(w);
     stats.ms_full += ms_since(t0);
   }

@@ -45,6 +45,7 @@ struct ScanStats {
   // Real-time budget (Config::time_budget_ms; defaults when it is off).
   double feature_fraction = 1.0;  // share of planar_feats_per_sector this scan used
   bool icp_budget_stop = false;   // the ICP loop stopped at the budget's deadline
+  bool lm_budget_cap = false;     // the full solve was limited to one LM iteration
   bool late = false;              // ms_total exceeded the budget
 };
 

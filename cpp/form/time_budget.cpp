@@ -24,10 +24,20 @@ TimeBudgetState update_time_budget(const TimeBudgetParams& p, const TimeBudgetSt
   // fraction), so the step falls short rather than overshoots: the fraction approaches
   // its level from one side, and the band between grow_below and 1 keeps it there.
   const double goal = p.target * p.budget_ms;
+  // Last lever, same band: one LM iteration in the full solve, set when even the fewest
+  // features are late, released (before the features grow) once well under budget.
+  if (!s.lm_capped && s.fraction <= p.min_fraction && s.mean_ms > p.budget_ms) {
+    s.lm_capped = true;
+    return s;
+  }
+  if (s.lm_capped && s.mean_ms < p.grow_below * p.budget_ms) {
+    s.lm_capped = false;
+    return s;
+  }
   double factor = 1.0;
   if (s.mean_ms > p.budget_ms) {
     factor = std::max(p.max_shrink, goal / s.mean_ms);
-  } else if (s.mean_ms < p.grow_below * p.budget_ms && s.fraction < 1.0) {
+  } else if (s.mean_ms < p.grow_below * p.budget_ms && s.fraction < 1.0 && !s.lm_capped) {
     factor = s.mean_ms > 0 ? std::min(p.max_grow, goal / s.mean_ms) : p.max_grow;
   }
   const double next = std::clamp(s.fraction * factor, p.min_fraction, 1.0);
@@ -44,6 +54,7 @@ BudgetCaps budget_caps(const TimeBudgetParams& p, const TimeBudgetState& s) {
   caps.feature_fraction = s.fraction;
   caps.icp_deadline_ms = p.budget_ms - s.tail_ms;
   caps.min_icp_iterations = std::max(1, p.min_icp_iterations);
+  caps.max_full_lm_iterations = s.lm_capped ? 1 : 0;
   return caps;
 }
 

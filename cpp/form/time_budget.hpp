@@ -1,8 +1,9 @@
 #pragma once
 // Real-time budget (beyond the paper): when scans take longer than `time_budget_ms`, the
 // next scans use fewer planar features per sector, and the ICP loop stops once the next
-// iteration would not fit in the budget. A slow computer then loses accuracy gradually
-// instead of falling behind the sensor.
+// iteration would not fit in the budget; still late with the fewest features, the full
+// solve is cut to one Levenberg-Marquardt iteration. A slow computer then loses accuracy
+// gradually instead of falling behind the sensor. Recovery runs in the reverse order.
 //
 // The controller is pure: it takes measured times as input and returns the caps for the
 // next scan, so tests drive it with synthetic times. The estimator feeds it wall-clock
@@ -28,6 +29,7 @@ struct TimeBudgetState {
   double mean_ms = 0.0;   // running mean scan time, rescaled when the fraction changes
   double tail_ms = 0.0;   // running mean time after the ICP loop (full solve, window)
   int scans = 0;          // scans measured
+  bool lm_capped = false; // full solve limited to one LM iteration (late at min_fraction)
 };
 
 // What the next scan may use.
@@ -36,6 +38,7 @@ struct BudgetCaps {
   // Elapsed time in the scan [ms] after which no further ICP iteration starts.
   double icp_deadline_ms = std::numeric_limits<double>::infinity();
   int min_icp_iterations = 1;
+  int max_full_lm_iterations = 0;  // 0 = Config::max_lm_iterations
 };
 
 // One step of the controller: the state after a scan that took `scan_ms` in total, of

@@ -56,6 +56,7 @@ pyb::dict stats_dict(const ScanStats& s) {
   d["feature_fraction"] = s.feature_fraction;
   d["icp_budget_stop"] = s.icp_budget_stop;
   d["late"] = s.late;
+  d["lm_budget_cap"] = s.lm_budget_cap;
   return d;
 }
 
@@ -102,6 +103,7 @@ void bind_results(pyb::module_& m) {
       .def_readonly("feature_fraction", &ScanStats::feature_fraction, "share of planar_feats_per_sector used (time budget)")
       .def_readonly("icp_budget_stop", &ScanStats::icp_budget_stop, "ICP stopped at the time budget's deadline")
       .def_readonly("late", &ScanStats::late, "ms_total exceeded time_budget_ms")
+      .def_readonly("lm_budget_cap", &ScanStats::lm_budget_cap, "full solve limited to one LM iteration (time budget)")
       .def("to_dict", &stats_dict)
       .def("__repr__", [](const ScanStats& s) {
         return "form.ScanStats(scan=" + std::to_string(s.scan) + ", planar=" + std::to_string(s.planar_features) +

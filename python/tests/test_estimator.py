@@ -20,7 +20,23 @@ def test_register_tracks_the_ground_truth(sim, sim_scans, one_thread):
     st = est.last_stats
     assert st.scan == 29 and st.planar_features > 0 and st.icp_iterations >= 1
     assert st.to_dict()["planar_features"] == st.planar_features
+    assert 0.0 <= st.ms_normals <= st.ms_extract and st.to_dict()["ms_normals"] == st.ms_normals
+    assert st.feature_fraction == 1.0 and not st.late and not st.icp_budget_stop  # no budget
     assert np.allclose(est.current_pose, poses[-1])
+
+
+def test_time_budget_cuts_features(sim_scans, one_thread):
+    # A budget no computer meets: the fraction of planar features drops to its bound.
+    est = form.Estimator(one_thread.replace(time_budget_ms=0.01))
+    planar = []
+    for s in sim_scans[:10]:
+        est.register_scan(s.scan, s.stamp)
+        planar.append(est.last_stats.planar_features)
+    st = est.last_stats
+    assert st.late and st.feature_fraction < 0.5 and st.to_dict()["late"] is True
+    assert planar[-1] < planar[0]
+    with pytest.raises(form.Error, match="time_budget_ms"):
+        form.Estimator(form.Config(time_budget_ms=-1.0))
 
 
 def test_window_smoothed_map_and_features(sim_scans, one_thread):

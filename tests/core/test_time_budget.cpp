@@ -45,6 +45,9 @@ TEST(TimeBudget, OverBudgetShrinksMonotoneToTheLowerBound) {
     prev = s.fraction;
   }
   EXPECT_DOUBLE_EQ(s.fraction, p.min_fraction);
+  // Still late with the fewest features: the full solve gets one LM iteration.
+  EXPECT_TRUE(s.lm_capped);
+  EXPECT_EQ(budget_caps(p, s).max_full_lm_iterations, 1);
   // A step halves at most.
   TimeBudgetState one = update_time_budget(p, TimeBudgetState{}, 1000.0, 0.0);
   EXPECT_DOUBLE_EQ(one.fraction, p.max_shrink);
@@ -91,13 +94,20 @@ TEST(TimeBudget, RecoversToFullWhenUnderBudget) {
   TimeBudgetState s;
   for (int i = 0; i < 30; ++i) s = update_time_budget(p, s, 80.0, 5.0);  // a slow spell
   ASSERT_DOUBLE_EQ(s.fraction, p.min_fraction);
+  ASSERT_TRUE(s.lm_capped);
   double prev = s.fraction;
   for (int i = 0; i < 60; ++i) {
+    const bool was_capped = s.lm_capped;
     s = update_time_budget(p, s, affine_cost(s.fraction, 2.0, 10.0), 1.0);  // fast again
     EXPECT_GE(s.fraction, prev);
+    if (s.fraction > prev) {
+      EXPECT_FALSE(was_capped) << "features grew before the LM cap was released";
+    }
     prev = s.fraction;
   }
   EXPECT_EQ(s.fraction, 1.0);
+  EXPECT_FALSE(s.lm_capped);
+  EXPECT_EQ(budget_caps(p, s).max_full_lm_iterations, 0);
 }
 
 TEST(TimeBudget, ScaledFeatureCap) {
@@ -164,6 +174,8 @@ TEST(TimeBudget, EstimatorDegradesGracefullyUnderATinyBudget) {
     stopped += cut.stats[i].icp_budget_stop ? 1 : 0;
   }
   EXPECT_GT(stopped, 0);
+  EXPECT_TRUE(cut.stats.back().lm_budget_cap);
+  EXPECT_EQ(cut.stats.back().full_lm_iterations, 1);
   const int full_planar = full.stats.back().planar_features;
   const int cut_planar = cut.stats.back().planar_features;
   EXPECT_LT(cut_planar, 0.6 * full_planar) << full_planar << " -> " << cut_planar;
@@ -171,6 +183,7 @@ TEST(TimeBudget, EstimatorDegradesGracefullyUnderATinyBudget) {
     EXPECT_FALSE(s.late);
     EXPECT_EQ(s.feature_fraction, 1.0);
     EXPECT_FALSE(s.icp_budget_stop);
+    EXPECT_FALSE(s.lm_budget_cap);
   }
 
   // Still tracking: measured 2.4 mm full (3754 planar) and 4.0 mm with the budget (1736 planar),

@@ -28,6 +28,14 @@ TEST(ConfigYaml, OverridesAndRoundTripsChangedValues) {
   EXPECT_DOUBLE_EQ(back.planar_threshold, 0.5);
 }
 
+TEST(ConfigYaml, TimeBudgetKey) {
+  EXPECT_EQ(Config().time_budget_ms, 0.0);  // off by default
+  EXPECT_NE(config_to_yaml(Config()).find("\ntime_budget_ms: 0.0\n"), std::string::npos);
+  const Config c = config_from_yaml("time_budget_ms: 60\n");
+  EXPECT_DOUBLE_EQ(c.time_budget_ms, 60.0);
+  EXPECT_DOUBLE_EQ(config_from_yaml(config_to_yaml(c)).time_budget_ms, 60.0);
+}
+
 TEST(ConfigYaml, ErrorsNameTheKey) {
   auto message = [](const std::string& text) {
     try {
@@ -43,6 +51,7 @@ TEST(ConfigYaml, ErrorsNameTheKey) {
   EXPECT_EQ(message("radius: [1, 2]"), "my.yaml: parameter 'radius' must be a single value");
   EXPECT_NE(message("max_dist_matching: -1").find("max_dist_matching"), std::string::npos);
   EXPECT_NE(message("a: [").find("not valid YAML"), std::string::npos);
+  EXPECT_EQ(message("time_budget_ms: -5"), "my.yaml: invalid config: time_budget_ms must be >= 0 ms (0 = off)");
   EXPECT_THROW(load_config("/nonexistent/x.yaml"), Error);
 }
 
