@@ -2,8 +2,10 @@
 #include <fmt/core.h>
 
 #include <atomic>
+#include <cmath>
 #include <csignal>
 #include <filesystem>
+#include <limits>
 
 #include "commands.hpp"
 #include "form/error.hpp"
@@ -27,7 +29,7 @@ struct RunArgs {
   int start = 0;
   int max_scans = 0;
   int threads = -1;
-  double budget_ms = -1;
+  double budget_ms = std::numeric_limits<double>::quiet_NaN();  // NaN = not given
   double min_range = -1, max_range = -1;
   bool map = false;
   bool keypoints = false;
@@ -42,7 +44,7 @@ void run(const RunArgs& a) {
   Config config;
   if (!a.config_file.empty()) config = io::load_config(a.config_file);
   if (a.threads >= 0) config.num_threads = a.threads;
-  if (a.budget_ms >= 0) config.time_budget_ms = a.budget_ms;
+  if (!std::isnan(a.budget_ms)) config.time_budget_ms = a.budget_ms;  // validate() rejects < 0
   if (a.min_range >= 0) config.min_range = a.min_range;
   if (a.max_range >= 0) config.max_range = a.max_range;
   validate(config);

@@ -60,6 +60,7 @@ struct Estimator::Impl {
   TimeBudgetState budget;
   BudgetCaps caps;                   // for the scan being registered
   Clock::time_point scan_start;
+  double icp_end_ms = 0.0;           // elapsed time in the scan when the ICP loop ended
 
   explicit Impl(const Config& c)
       : config(c),
@@ -75,7 +76,7 @@ struct Estimator::Impl {
   // With a budget, N_planar is scaled by the controller's fraction.
   Config extraction_config() const {
     Config c = config;
-    if (budget_on()) c.planar_feats_per_sector = scaled_feature_cap(c.planar_feats_per_sector, caps.feature_fraction);
+    c.planar_feats_per_sector = scaled_feature_cap(c.planar_feats_per_sector, caps.feature_fraction);
     return c;
   }
 
@@ -279,8 +280,6 @@ struct Estimator::Impl {
     std::erase_if(scans, [&](const WindowScan& s) { return is_leaving(s.id); });
   }
 
-  double icp_end_ms = 0.0;  // elapsed time in the scan when the ICP loop ended
-
   Pose register_scan(const Scan& scan, double stamp) {
     const auto t_start = Clock::now();
     scan_start = t_start;
@@ -351,7 +350,7 @@ struct Estimator::Impl {
     stats.ms_total = ms_since(t_start);
     if (budget_on()) {
       stats.late = stats.ms_total > budget_params.budget_ms;
-      // The first scan has no ICP loop: its time after matching counts as tail.
+      // The first scan has no ICP loop, hence no time after it to learn from.
       const double tail = k == 0 ? 0.0 : stats.ms_total - icp_end_ms;
       budget = update_time_budget(budget_params, budget, stats.ms_total, tail);
     }
