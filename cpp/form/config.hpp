@@ -1,6 +1,7 @@
 #pragma once
 // One flat configuration struct. Defaults are the paper's (Table "FORM System
 // Parameters"); names follow the evalio FORM parameters so configs carry over.
+#include "form/robust_kernel.hpp"
 
 namespace form {
 
@@ -45,6 +46,13 @@ struct Config {
   double point_sigma = 1.0;
   double first_pose_sigma = 1e-3;  // prior on the first pose
   int max_lm_iterations = 20;      // Levenberg-Marquardt iterations per solve
+
+  // --- Robust matching (beyond the paper) ---
+  // Kernel on every match residual, in the ICP solves and the full solve (robust_kernel.hpp).
+  RobustKernel robust_kernel = RobustKernel::None;
+  // Kernel scale c in units of each residual's sigma; 0 = automatic: c = tuning constant *
+  // max(robust spread of the newest scan's whitened residuals, 1) (README, "Robust matching").
+  double robust_scale = 0.0;
 
   // --- Keyscans and map (Sec. III-C) ---
   int max_num_keyscans = 50;         // N_key

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <map>
 #include <string>
 
@@ -22,6 +23,9 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
+
+// Floor of the automatic robust scale's spread, in units of sigma (README, "Robust matching").
+const double kRobustFloor = std::getenv("FORM_ROBUST_FLOOR") ? std::atof(std::getenv("FORM_ROBUST_FLOOR")) : 1.0;
 
 // A scan in the window: its keypoints in its own frame, and which of them are map points.
 struct WindowScan {
@@ -55,13 +59,38 @@ struct Estimator::Impl {
   int rows = 0, cols = 0;
   Pose current = Pose::Identity();
   ScanStats stats;
+  RobustLoss robust;                         // kernel and the scales of the last solve
+  std::vector<double> robust_planar, robust_point;  // scratch for the automatic scale
 
   explicit Impl(const Config& c)
       : config(c),
         arena(c.num_threads > 0 ? c.num_threads : tbb::task_arena::automatic),
         keyscans(c),
         planar_map(c.max_dist_matching),
-        point_map(c.max_dist_matching) {}
+        point_map(c.max_dist_matching) {
+    robust.kernel = c.robust_kernel;
+    robust.planar_scale = robust.point_scale = fixed_or_floor_scale();
+  }
+
+  // Robust matching: a fixed scale, or before any measurement the floor of the automatic one.
+  double fixed_or_floor_scale() const {
+    return config.robust_scale > 0 ? config.robust_scale : robust_tuning_constant(config.robust_kernel) * kRobustFloor;
+  }
+  // The automatic scale from the whitened residuals of `fs` at the window's poses.
+  void update_robust_scale(const Window& w, const std::vector<PairFactor>& fs) {
+    if (!robust.active() || config.robust_scale > 0) return;
+    robust_planar.clear();
+    robust_point.clear();
+    for (const PairFactor& f : fs) {
+      const int q = w.slot(f.query_scan), m = w.slot(f.map_scan);
+      if (q < 0 || m < 0) continue;
+      append_whitened_residuals(f, *w.features[static_cast<size_t>(q)], *w.features[static_cast<size_t>(m)],
+                                w.poses[static_cast<size_t>(q)], w.poses[static_cast<size_t>(m)], config.feature_sigma,
+                                config.point_sigma, robust_planar, robust_point);
+    }
+    robust.planar_scale = automatic_robust_scale(robust.kernel, robust_planar, 1, kRobustFloor);
+    robust.point_scale = automatic_robust_scale(robust.kernel, robust_point, 3, kRobustFloor);
+  }
 
   double weight() const { return 1.0 / (config.feature_sigma * config.feature_sigma); }
   double point_weight() const { return 1.0 / (config.point_sigma * config.point_sigma); }
@@ -69,6 +98,7 @@ struct Estimator::Impl {
     Terms t;
     t.weight = weight();
     t.point_weight = point_weight();
+    t.robust = robust;
     return t;
   }
 
@@ -180,6 +210,7 @@ struct Estimator::Impl {
                  config.max_dist_matching, matches);
       stats.ms_match += ms_since(t0);
       t0 = Clock::now();
+      update_robust_scale(w, matches.factors);
       Terms terms = make_terms();
       for (const PairFactor& f : matches.factors) terms.factors.push_back(&f);
       if (!cached.empty()) terms.linear.push_back(&cached);
@@ -201,6 +232,7 @@ struct Estimator::Impl {
     const auto t0 = Clock::now();
     // Filtering ablation: the other poses are fixed, so their factors are constant.
     Terms all = config.disable_smoothing ? make_terms() : old_terms;
+    all.robust = robust;  // the scale from the newest matches, for every factor
     for (const PairFactor& f : matches.factors) all.factors.push_back(&f);
     stats.full_lm_iterations = solve(w, all, variable, config.max_lm_iterations).iterations;
     store(w);

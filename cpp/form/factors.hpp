@@ -8,6 +8,7 @@
 
 #include "form/features.hpp"
 #include "form/lie.hpp"
+#include "form/robust_kernel.hpp"
 
 namespace form {
 
@@ -82,6 +83,23 @@ PairLinearization linearize_pair(std::span<const Match> planar, std::span<const 
                                  double planar_weight, double point_weight);
 double pair_cost(std::span<const Match> planar, std::span<const Match> point, const Features& query,
                  const Features& map, const Pose& Xq, const Pose& Xm, double planar_weight, double point_weight);
+
+// The same with a robust kernel (robust_kernel.hpp): each residual (a point residual as
+// one 3-vector) costs 0.5 rho(s) with s its squared whitened norm, and its Gauss-Newton
+// terms are weighted by rho'(s) (IRLS). With loss.kernel == None these are the functions
+// above, bit for bit.
+PairLinearization linearize_pair(std::span<const Match> planar, std::span<const Match> point,
+                                 const Features& query, const Features& map, const Pose& Xq, const Pose& Xm,
+                                 double planar_weight, double point_weight, const RobustLoss& loss);
+double pair_cost(std::span<const Match> planar, std::span<const Match> point, const Features& query,
+                 const Features& map, const Pose& Xq, const Pose& Xm, double planar_weight, double point_weight,
+                 const RobustLoss& loss);
+
+// Whitened residual magnitudes |r| / sigma of a factor's matches, appended per type (for
+// the automatic robust scale).
+void append_whitened_residuals(const PairFactor& f, const Features& query, const Features& map, const Pose& Xq,
+                               const Pose& Xm, double planar_sigma, double point_sigma, std::vector<double>& planar,
+                               std::vector<double>& point);
 
 inline PairLinearization linearize_pair(const PairFactor& f, const Features& query, const Features& map,
                                         const Pose& Xq, const Pose& Xm, double weight) {

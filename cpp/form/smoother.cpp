@@ -72,7 +72,7 @@ DenseSystem linearize(const Window& w, const Terms& terms) {
     const Chunk& c = chunks[i];
     parts[i] = linearize_pair(planar_of(c), point_of(c), *w.features[static_cast<size_t>(c.qslot)],
                               *w.features[static_cast<size_t>(c.mslot)], w.poses[static_cast<size_t>(c.qslot)],
-                              w.poses[static_cast<size_t>(c.mslot)], terms.weight, terms.point_weight);
+                              w.poses[static_cast<size_t>(c.mslot)], terms.weight, terms.point_weight, terms.robust);
   });
   // Serial, ordered accumulation: deterministic whatever the thread count.
   for (size_t i = 0; i < chunks.size(); ++i) {
@@ -111,7 +111,7 @@ double total_cost(const Window& w, const std::vector<Pose>& poses, const Terms& 
     const Chunk& c = chunks[i];
     parts[i] = pair_cost(planar_of(c), point_of(c), *w.features[static_cast<size_t>(c.qslot)], *w.features[static_cast<size_t>(c.mslot)],
                          poses[static_cast<size_t>(c.qslot)], poses[static_cast<size_t>(c.mslot)], terms.weight,
-                         terms.point_weight);
+                         terms.point_weight, terms.robust);
   });
   double cost = 0.0;
   for (double p : parts) cost += p;

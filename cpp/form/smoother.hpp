@@ -35,6 +35,7 @@ struct Terms {
   std::vector<const LinearTerm*> linear;
   double weight = 1.0;        // 1 / sigma^2 of the planar residuals
   double point_weight = 1.0;  // 1 / sigma^2 of the point residuals
+  RobustLoss robust;          // kernel on the pair factors (not on the linear terms)
 };
 
 // Gauss-Newton normal equations over all window slots (6 per slot, slot order).

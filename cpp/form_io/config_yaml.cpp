@@ -13,7 +13,8 @@
 namespace form::io {
 namespace {
 
-using Field = std::variant<int form::Config::*, double form::Config::*, bool form::Config::*>;
+using Field = std::variant<int form::Config::*, double form::Config::*, bool form::Config::*,
+                           form::RobustKernel form::Config::*>;
 
 struct Param {
   const char* name;
@@ -44,6 +45,8 @@ const std::vector<Param>& params() {
       {"point_sigma", &Config::point_sigma, "standard deviation of the point-to-point residuals [m]"},
       {"first_pose_sigma", &Config::first_pose_sigma, "standard deviation of the prior on the first pose"},
       {"max_lm_iterations", &Config::max_lm_iterations, "Levenberg-Marquardt iterations per solve"},
+      {"robust_kernel", &Config::robust_kernel, "kernel on the match residuals: none, huber, cauchy or geman_mcclure"},
+      {"robust_scale", &Config::robust_scale, "kernel scale in units of sigma (0 = automatic from the residuals)"},
       {"max_num_keyscans", &Config::max_num_keyscans, "N_key: maximum keyscans in the window"},
       {"max_num_recent_scans", &Config::max_num_recent_scans, "N_recent: recent scans in the window"},
       {"max_steps_unused_keyscan", &Config::max_steps_unused_keyscan, "N_marg: steps a keyscan may go unmatched before it is marginalized"},
@@ -60,6 +63,7 @@ std::string format_value(const form::Config& c, const Field& f) {
       [&](auto member) {
         using T = std::decay_t<decltype(c.*member)>;
         if constexpr (std::is_same_v<T, bool>) os << (c.*member ? "true" : "false");
+        else if constexpr (std::is_same_v<T, form::RobustKernel>) os << robust_kernel_name(c.*member);
         else if constexpr (std::is_same_v<T, double>) os << std::setprecision(10) << c.*member;
         else os << c.*member;
       },
@@ -102,7 +106,15 @@ form::Config config_from_yaml(const std::string& text, const std::string& origin
       std::visit(
           [&](auto member) {
             using T = std::decay_t<decltype(c.*member)>;
-            c.*member = kv.second.as<T>();
+            if constexpr (std::is_same_v<T, form::RobustKernel>) {
+              try {
+                c.*member = parse_robust_kernel(kv.second.as<std::string>());
+              } catch (const Error& e) {
+                throw Error(origin + ": parameter '" + key + "': " + e.what());
+              }
+            } else {
+              c.*member = kv.second.as<T>();
+            }
           },
           param->field);
     } catch (const YAML::Exception&) {

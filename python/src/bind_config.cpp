@@ -17,7 +17,8 @@ namespace {
   X(neighbor_points) X(num_sectors) X(planar_threshold) X(planar_feats_per_sector) X(point_feats_per_sector)  \
   X(radius) X(min_points) X(upstream_point_selection) X(normal_search_columns) X(deskew) X(min_range)          \
   X(max_range) X(max_dist_matching) X(new_pose_threshold) X(max_num_rematches) X(disable_smoothing)            \
-  X(feature_sigma) X(point_sigma) X(first_pose_sigma) X(max_lm_iterations) X(max_num_keyscans)              \
+  X(feature_sigma) X(point_sigma) X(first_pose_sigma) X(max_lm_iterations) X(robust_kernel) X(robust_scale) \
+  X(max_num_keyscans)                                                                                        \
   X(max_num_recent_scans)                                                                                    \
   X(max_steps_unused_keyscan) X(keyscan_match_ratio) X(min_dist_map) X(num_threads)
 
@@ -46,6 +47,17 @@ void assign(bool& field, const pyb::handle& v, const char* name) {
   field = pyb::bool_(pyb::reinterpret_borrow<pyb::object>(v));
 }
 
+// The kernel is a string in Python, as in YAML ("none", "huber", "cauchy", "geman_mcclure").
+void assign(RobustKernel& field, const pyb::handle& v, const char* name) {
+  if (!pyb::isinstance<pyb::str>(v)) throw pyb::type_error(std::string("Config.") + name + ": expected str, got " + type_name(v));
+  field = parse_robust_kernel(v.cast<std::string>());
+}
+template <class T>
+T to_py(const T& v) {
+  return v;
+}
+std::string to_py(RobustKernel k) { return robust_kernel_name(k); }
+
 std::vector<std::string> field_names() {
   std::vector<std::string> names;
 #define FORM_NAME(f) names.push_back(#f);
@@ -64,7 +76,7 @@ void set_field(Config& c, const std::string& key, const pyb::handle& v) {
 
 pyb::dict to_dict(const Config& c) {
   pyb::dict d;
-#define FORM_GET(f) d[#f] = c.f;
+#define FORM_GET(f) d[#f] = to_py(c.f);
   FORM_CONFIG_FIELDS(FORM_GET)
 #undef FORM_GET
   return d;
@@ -119,7 +131,7 @@ void bind_config(pyb::module_& m) {
       });
 #define FORM_PROP(f)                                                                                  \
   cls.def_property(                                                                                   \
-      #f, [](const Config& c) { return c.f; }, [](Config& c, const pyb::handle& v) { assign(c.f, v, #f); });
+      #f, [](const Config& c) { return to_py(c.f); }, [](Config& c, const pyb::handle& v) { assign(c.f, v, #f); });
   FORM_CONFIG_FIELDS(FORM_PROP)
 #undef FORM_PROP
 }

@@ -1,0 +1,52 @@
+#include "form/robust_kernel.hpp"
+
+#include <algorithm>
+
+#include "form/error.hpp"
+
+namespace form {
+
+std::vector<std::string> robust_kernel_names() { return {"none", "huber", "cauchy", "geman_mcclure"}; }
+
+std::string robust_kernel_name(RobustKernel kernel) {
+  switch (kernel) {
+    case RobustKernel::Huber: return "huber";
+    case RobustKernel::Cauchy: return "cauchy";
+    case RobustKernel::GemanMcClure: return "geman_mcclure";
+    case RobustKernel::None: break;
+  }
+  return "none";
+}
+
+RobustKernel parse_robust_kernel(const std::string& name) {
+  for (RobustKernel k : {RobustKernel::None, RobustKernel::Huber, RobustKernel::Cauchy, RobustKernel::GemanMcClure}) {
+    if (robust_kernel_name(k) == name) return k;
+  }
+  throw Error("unknown robust kernel '" + name + "' (valid: none, huber, cauchy, geman_mcclure)");
+}
+
+double robust_tuning_constant(RobustKernel kernel) {
+  switch (kernel) {
+    case RobustKernel::Huber: return 1.345;
+    case RobustKernel::Cauchy: return 2.3849;
+    case RobustKernel::GemanMcClure: return 3.8;
+    case RobustKernel::None: break;
+  }
+  return 1.0;
+}
+
+double robust_spread(std::span<double> magnitudes, int dimension) {
+  if (magnitudes.empty()) return 0.0;
+  const auto mid = magnitudes.begin() + static_cast<std::ptrdiff_t>(magnitudes.size() / 2);
+  std::nth_element(magnitudes.begin(), mid, magnitudes.end());
+  const double median = *mid;
+  return dimension == 1 ? 1.4826 * median : median / 1.5382;
+}
+
+double automatic_robust_scale(RobustKernel kernel, std::span<double> magnitudes, int dimension, double floor) {
+  constexpr size_t kMinResiduals = 10;
+  const double spread = magnitudes.size() < kMinResiduals ? floor : robust_spread(magnitudes, dimension);
+  return robust_tuning_constant(kernel) * std::max(spread, floor);
+}
+
+}  // namespace form
