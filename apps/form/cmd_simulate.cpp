@@ -32,6 +32,8 @@ void write_metadata(const std::string& path, const sim::Simulator& sim) {
                      o.sensor, o.motion, o.seed, o.duration, o.rate_hz, sim.num_scans());
   out << fmt::format("rows: {}\ncols: {}\nmin_range: {}\nmax_range: {}\n", m.rows, m.cols, m.min_range, m.max_range);
   out << fmt::format("distortion: {}\nnoise: {}\n", o.distortion, o.noise);
+  if (o.moving_objects > 0) out << fmt::format("moving_objects: {}\n", o.moving_objects);
+  if (o.outlier_rate >= 0.0) out << fmt::format("outlier_rate: {}\n", o.outlier_rate);
   out << "spin: counter-clockwise  # azimuth grows with the column; column 0 looks along +x\n";
   out << "point_time: column  # column / (cols * rate_hz) after the sweep start; 0 without distortion\n";
   out << "poses: sensor  # poses.txt / ground_truth.tum: world_T_sensor at each sweep start, first = identity\n";
@@ -81,6 +83,14 @@ void add_simulate_command(CLI::App& app) {
   cmd->add_flag("--no-distortion{false}", options->distortion,
                 "Fire the whole sweep from the pose at its start (no motion distortion)");
   cmd->add_flag("--no-noise{false}", options->noise, "No range noise, dropouts or outliers");
+  cmd->add_option("--moving-objects", options->moving_objects,
+                  "Moving clutter: this many cars and pedestrians travelling beside the path, with their own "
+                  "speeds (same direction or oncoming), placed at each column's firing time")
+      ->capture_default_str();
+  cmd->add_option("--outlier-rate", options->outlier_rate,
+                  "Probability in [0, 0.5] that a return gets a random, too short range (negative = the sensor's "
+                  "default, 0.001); ignored with --no-noise")
+      ->capture_default_str();
   cmd->add_option("-o,--out", *out_dir, "Output folder (created)")->required();
   cmd->add_option("--progress", *progress, "Print a progress line every N scans (0 = never)")->capture_default_str();
   cmd->footer(
@@ -91,7 +101,9 @@ void add_simulate_command(CLI::App& app) {
       "  form simulate --scene urban --sensor hdl64 --motion car --duration 30 --seed 1 --out sim/urban\n"
       "  form simulate --scene corridor --sensor os0-128 --motion handheld --duration 60 --out sim/corridor\n"
       "  form simulate --scene forest --sensor vlp16 --motion atv --rate 20 --cols 900 --out sim/forest\n"
-      "  form simulate --scene campus --sensor pandarxt32 --motion handheld --no-distortion --no-noise --out sim/ideal");
+      "  form simulate --scene campus --sensor pandarxt32 --motion handheld --no-distortion --no-noise --out sim/ideal\n"
+      "  form simulate --scene urban --sensor hdl64 --motion car --duration 15 --moving-objects 30 --outlier-rate 0.02 "
+      "--out sim/clutter");
   cmd->callback([options, out_dir, progress] { run(*options, *out_dir, *progress); });
 }
 

@@ -34,6 +34,12 @@ Simulator::Simulator(const SimOptions& options) : options_(options) {
   if (options.cols != 0 && (options.cols < 16 || options.cols > 8192))
     throw form::Error("sim: cols must be 0 (sensor default) or in [16, 8192], got " + std::to_string(options.cols));
   if (options.cols != 0) sensor_.cols = options.cols;
+  if (options.moving_objects < 0 || options.moving_objects > 1000)
+    throw form::Error("sim: moving_objects must be in [0, 1000], got " + std::to_string(options.moving_objects));
+  if (!(options.outlier_rate < 0.0 || options.outlier_rate <= 0.5))
+    throw form::Error("sim: outlier_rate must be < 0 (sensor default) or in [0, 0.5], got " +
+                      std::to_string(options.outlier_rate));
+  if (options.outlier_rate >= 0.0) sensor_.outlier = options.outlier_rate;
   sensor_.rate_hz = options.rate_hz;
 
   Rng terrain_rng(options.seed, 0x7465727261696eULL);  // "terrain"
@@ -46,6 +52,7 @@ Simulator::Simulator(const SimOptions& options) : options_(options) {
   region.clearance = motion_.clearance();
   scene_ = build_scene(options.scene, terrain_, motion_.path(), region, options.seed);
   scene_T_world_ = motion_.pose(0.0, terrain_);
+  moving_ = make_moving_objects(options.moving_objects, motion_, options.duration, options.seed);
 
   directions_.resize(static_cast<size_t>(sensor_.rows) * sensor_.cols);
   for (int r = 0; r < sensor_.rows; ++r)
@@ -75,16 +82,20 @@ SimScan Simulator::scan(int index) const {
   scan.valid.assign(static_cast<size_t>(rows) * cols, 0);
 
   tbb::parallel_for(tbb::blocked_range<int>(0, cols, 8), [&](const tbb::blocked_range<int>& range) {
+    std::vector<Primitive> movers;  // the moving objects at this column's time
     for (int c = range.begin(); c != range.end(); ++c) {
       const double offset = options_.distortion ? period * c / cols : 0.0;
       const form::Pose pose = scene_pose(out.stamp + offset);
+      if (!moving_.empty()) place_moving_objects(moving_, motion_.path(), terrain_, out.stamp + offset, movers);
       // One random stream per (scan, column): independent of scheduling.
       Rng rng(options_.seed, (static_cast<std::uint64_t>(index) << 20) + static_cast<std::uint64_t>(c) + 1);
       for (int r = 0; r < rows; ++r) {
         const size_t i = static_cast<size_t>(r) * cols + c;
         const Eigen::Vector3d& d = directions_[i];
         scan.times[i] = static_cast<float>(offset);  // the firing time, known for every cell
-        double range_m = scene_.raycast({pose.translation(), pose.linear() * d}, 0.0, sensor_.max_range);
+        const Ray ray{pose.translation(), pose.linear() * d};
+        double range_m = scene_.raycast(ray, 0.0, sensor_.max_range);
+        if (!movers.empty()) range_m = std::min(range_m, raycast_solids(movers, ray, std::min(range_m, sensor_.max_range)));
         if (range_m == kNoHit) continue;
         if (options_.noise) {
           const double u = rng.uniform();
@@ -102,6 +113,12 @@ SimScan Simulator::scan(int index) const {
       }
     }
   });
+  return out;
+}
+
+std::vector<Primitive> Simulator::moving_solids(double t) const {
+  std::vector<Primitive> out;
+  place_moving_objects(moving_, motion_.path(), terrain_, t, out);
   return out;
 }
 

@@ -15,6 +15,7 @@
 #include "form/lie.hpp"
 #include "form/scan.hpp"
 #include "form_sim/motion.hpp"
+#include "form_sim/moving_objects.hpp"
 #include "form_sim/scene.hpp"
 #include "form_sim/sensor_model.hpp"
 #include "form_sim/terrain.hpp"
@@ -35,6 +36,10 @@ struct SimOptions {
   bool distortion = true;  // fire each column at its own time (motion distortion)
   bool noise = true;       // range noise, dropouts, outliers
   int cols = 0;            // columns per sweep; 0 = the sensor's default
+  // Moving clutter (moving_objects.hpp): cars and pedestrians travelling beside the path.
+  int moving_objects = 0;
+  // Probability that a return has a random (too short) range; < 0 = the sensor's default.
+  double outlier_rate = -1.0;
 };
 
 struct SimScan {
@@ -60,7 +65,10 @@ class Simulator {
   bool is_free(const Eigen::Vector3d& p_world) const;
   // Exact range along a world-frame ray, or kNoHit.
   double raycast(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double max_range) const;
-  const Scene& scene() const { return scene_; }  // in the scene frame: scene_T_world() maps into it
+  const Scene& scene() const { return scene_; }
+  const std::vector<MovingObject>& moving_objects() const { return moving_; }
+  // The moving objects' solids at time t, in the scene frame (as scene()).
+  std::vector<Primitive> moving_solids(double t) const;  // in the scene frame: scene_T_world() maps into it
   const form::Pose& scene_T_world() const { return scene_T_world_; }
 
  private:
@@ -73,6 +81,7 @@ class Simulator {
   Scene scene_;
   form::Pose scene_T_world_ = form::Pose::Identity();
   std::vector<Eigen::Vector3d> directions_;  // per cell, sensor frame
+  std::vector<MovingObject> moving_;
 };
 
 }  // namespace form::sim
