@@ -49,7 +49,9 @@ struct Config {
 
   // --- Robust matching (beyond the paper) ---
   // Kernel on every match residual, in the ICP solves and the full solve (robust_kernel.hpp).
-  RobustKernel robust_kernel = RobustKernel::None;
+  // Geman-McClure by default: it never hurt on clean simulated sequences and was best or
+  // tied on most with moving clutter, where least squares diverged (README, "Robust matching").
+  RobustKernel robust_kernel = RobustKernel::GemanMcClure;
   // Kernel scale c in units of each residual's sigma; 0 = automatic: c = tuning constant *
   // max(robust spread of the newest scan's whitened residuals, 1) (README, "Robust matching").
   double robust_scale = 0.0;

@@ -5,7 +5,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <cstdlib>
 #include <map>
 #include <string>
 
@@ -25,7 +24,8 @@ using Clock = std::chrono::steady_clock;
 double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
 
 // Floor of the automatic robust scale's spread, in units of sigma (README, "Robust matching").
-const double kRobustFloor = std::getenv("FORM_ROBUST_FLOOR") ? std::atof(std::getenv("FORM_ROBUST_FLOOR")) : 1.0;
+// 1 (one sigma) measured best among 0.3, 1 and 3.
+constexpr double kRobustFloor = 1.0;
 
 // A scan in the window: its keypoints in its own frame, and which of them are map points.
 struct WindowScan {

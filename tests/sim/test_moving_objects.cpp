@@ -63,7 +63,9 @@ TEST(MovingObjects, ScansSeeTheObjectsAndOtherwiseEqualTheStaticScan) {
       const double t = s1.stamp + s1.scan.times[i];
       const Eigen::Vector3d p = busy.scene_T_world() * (busy.pose_at(t) * s1.scan.points[i].cast<double>());
       EXPECT_LT(nearest_object(busy.moving_solids(t), p), 2e-3);
-      if (s0.scan.valid[i]) EXPECT_LT(s1.scan.points[i].norm(), s0.scan.points[i].norm() + 1e-4);  // in front
+      if (s0.scan.valid[i]) {
+        EXPECT_LT(s1.scan.points[i].norm(), s0.scan.points[i].norm() + 1e-4);  // in front of the static surface
+      }
       ++on_objects;
     }
   }
@@ -80,7 +82,9 @@ TEST(MovingObjects, DeterministicBySeed) {
   EXPECT_TRUE(sa.scan.points.size() == sb.scan.points.size() &&
               std::equal(sa.scan.valid.begin(), sa.scan.valid.end(), sb.scan.valid.begin()));
   for (int i = 0; i < sa.scan.size(); ++i) {
-    if (sa.scan.valid[i]) ASSERT_EQ(sa.scan.points[i], sb.scan.points[i]);
+    if (sa.scan.valid[i]) {
+      ASSERT_EQ(sa.scan.points[i], sb.scan.points[i]);
+    }
   }
   EXPECT_NE(a.moving_objects()[0].s0, c.moving_objects()[0].s0);
 }

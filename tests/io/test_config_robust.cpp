@@ -1,0 +1,41 @@
+// The robust-matching parameters in YAML: names, round trip, and errors naming the key.
+#include <gtest/gtest.h>
+
+#include "form/error.hpp"
+#include "form_io/config_yaml.hpp"
+
+namespace form::io {
+namespace {
+
+TEST(ConfigYamlRobust, KernelAndScaleRoundTrip) {
+  const std::string defaults = config_to_yaml(Config());
+  EXPECT_NE(defaults.find("robust_kernel: " + robust_kernel_name(Config().robust_kernel) + "\n"), std::string::npos);
+  EXPECT_NE(defaults.find("robust_scale: 0.0\n"), std::string::npos);
+  for (const std::string& name : robust_kernel_names()) {
+    const Config c = config_from_yaml("robust_kernel: " + name + "\nrobust_scale: 2.5\n");
+    EXPECT_EQ(robust_kernel_name(c.robust_kernel), name);
+    EXPECT_DOUBLE_EQ(c.robust_scale, 2.5);
+    const Config back = config_from_yaml(config_to_yaml(c));
+    EXPECT_EQ(back.robust_kernel, c.robust_kernel);
+    EXPECT_DOUBLE_EQ(back.robust_scale, 2.5);
+  }
+}
+
+TEST(ConfigYamlRobust, BadValuesNameTheKey) {
+  auto message = [](const std::string& text) {
+    try {
+      config_from_yaml(text, "my.yaml");
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_EQ(message("robust_kernel: tukey"),
+            "my.yaml: parameter 'robust_kernel': unknown robust kernel 'tukey' (valid: none, huber, cauchy, "
+            "geman_mcclure)");
+  EXPECT_NE(message("robust_scale: -1").find("robust_scale must be >= 0"), std::string::npos);
+  EXPECT_NE(message("robust_scale: wide").find("parameter 'robust_scale' must be a number"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace form::io
