@@ -33,6 +33,10 @@ void validate(const Config& c) {
           "must be >= 0 (0 = off)");
   require((c.prediction_sigma > 0) == (c.prediction_sigma_deg > 0), "prediction_sigma",
           "and prediction_sigma_deg must both be > 0 or both 0");
+  const int kernel = static_cast<int>(c.robust_kernel);
+  require(kernel >= static_cast<int>(RobustKernel::None) && kernel <= static_cast<int>(RobustKernel::GemanMcClure),
+          "robust_kernel", "must be one of none, huber, cauchy, geman_mcclure");
+  require(std::isfinite(c.robust_scale) && c.robust_scale >= 0, "robust_scale", "must be >= 0 (0 = automatic)");
   require(c.max_lm_iterations >= 1, "max_lm_iterations", "must be >= 1");
   require(c.max_num_keyscans >= 1, "max_num_keyscans", "must be >= 1");
   require(c.max_num_recent_scans >= 1, "max_num_recent_scans", "must be >= 1");

@@ -1,6 +1,7 @@
 #pragma once
 // One flat configuration struct. Defaults are the paper's (Table "FORM System
 // Parameters"); names follow the evalio FORM parameters so configs carry over.
+#include "form/robust_kernel.hpp"
 
 namespace form {
 
@@ -51,6 +52,15 @@ struct Config {
   double prediction_sigma = 0.1;      // translation [m]
   double prediction_sigma_deg = 0.5;  // rotation [deg]
   int max_lm_iterations = 20;      // Levenberg-Marquardt iterations per solve
+
+  // --- Robust matching (beyond the paper) ---
+  // Kernel on every match residual, in the ICP solves and the full solve (robust_kernel.hpp).
+  // Geman-McClure by default: it never hurt on clean simulated sequences and was best or
+  // tied on most with moving clutter, where least squares diverged (README, "Robust matching").
+  RobustKernel robust_kernel = RobustKernel::GemanMcClure;
+  // Kernel scale c in units of each residual's sigma; 0 = automatic: c = tuning constant *
+  // max(robust spread of the newest scan's whitened residuals, 1) (README, "Robust matching").
+  double robust_scale = 0.0;
 
   // --- Keyscans and map (Sec. III-C) ---
   int max_num_keyscans = 50;         // N_key

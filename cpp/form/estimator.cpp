@@ -34,6 +34,9 @@ bool returns_to(const std::array<Pose, kCycleMemory>& seen, int num_seen, const 
   }
   return false;
 }
+// Floor of the automatic robust scale's spread, in units of sigma (README, "Robust matching").
+// 1 (one sigma) measured best among 0.3, 1 and 3.
+constexpr double kRobustFloor = 1.0;
 
 // A scan in the window: its keypoints in its own frame, and which of them are map points.
 struct WindowScan {
@@ -72,6 +75,8 @@ struct Estimator::Impl {
   BudgetCaps caps;                   // for the scan being registered
   Clock::time_point scan_start;
   double icp_end_ms = 0.0;           // elapsed time in the scan when the ICP loop ended
+  RobustLoss robust;                         // kernel and the scales of the last solve
+  std::vector<double> robust_planar, robust_point;  // scratch for the automatic scale
 
   explicit Impl(const Config& c)
       : config(c),
@@ -80,6 +85,8 @@ struct Estimator::Impl {
         planar_map(c.max_dist_matching),
         point_map(c.max_dist_matching) {
     budget_params.budget_ms = c.time_budget_ms;
+    robust.kernel = c.robust_kernel;
+    robust.planar_scale = robust.point_scale = fixed_or_floor_scale();
   }
 
   bool budget_on() const { return budget_params.budget_ms > 0; }
@@ -98,12 +105,33 @@ struct Estimator::Impl {
     return ms_since(scan_start) + last_iteration_ms > caps.icp_deadline_ms;
   }
 
+  // Robust matching: a fixed scale, or before any measurement the floor of the automatic one.
+  double fixed_or_floor_scale() const {
+    return config.robust_scale > 0 ? config.robust_scale : robust_tuning_constant(config.robust_kernel) * kRobustFloor;
+  }
+  // The automatic scale from the whitened residuals of `fs` at the window's poses.
+  void update_robust_scale(const Window& w, const std::vector<PairFactor>& fs) {
+    if (!robust.active() || config.robust_scale > 0) return;
+    robust_planar.clear();
+    robust_point.clear();
+    for (const PairFactor& f : fs) {
+      const int q = w.slot(f.query_scan), m = w.slot(f.map_scan);
+      if (q < 0 || m < 0) continue;
+      append_whitened_residuals(f, *w.features[static_cast<size_t>(q)], *w.features[static_cast<size_t>(m)],
+                                w.poses[static_cast<size_t>(q)], w.poses[static_cast<size_t>(m)], config.feature_sigma,
+                                config.point_sigma, robust_planar, robust_point);
+    }
+    robust.planar_scale = automatic_robust_scale(robust.kernel, robust_planar, 1, kRobustFloor);
+    robust.point_scale = automatic_robust_scale(robust.kernel, robust_point, 3, kRobustFloor);
+  }
+
   double weight() const { return 1.0 / (config.feature_sigma * config.feature_sigma); }
   double point_weight() const { return 1.0 / (config.point_sigma * config.point_sigma); }
   Terms make_terms() const {
     Terms t;
     t.weight = weight();
     t.point_weight = point_weight();
+    t.robust = robust;
     return t;
   }
 
@@ -243,6 +271,7 @@ struct Estimator::Impl {
                  config.max_dist_matching, matches);
       stats.ms_match += ms_since(t0);
       t0 = Clock::now();
+      update_robust_scale(w, matches.factors);
       Terms terms = make_terms();
       for (const PairFactor& f : matches.factors) terms.factors.push_back(&f);
       if (!cached.empty()) terms.linear.push_back(&cached);
@@ -276,6 +305,7 @@ struct Estimator::Impl {
     const auto t0 = Clock::now();
     // Filtering ablation: the other poses are fixed, so their factors are constant.
     Terms all = config.disable_smoothing ? make_terms() : old_terms;
+    all.robust = robust;  // the scale from the newest matches, for every factor
     for (const PairFactor& f : matches.factors) all.factors.push_back(&f);
     if (!prediction.empty()) all.linear.push_back(&prediction);
     const int lm_cap = caps.max_full_lm_iterations > 0 ? std::min(caps.max_full_lm_iterations, config.max_lm_iterations)
