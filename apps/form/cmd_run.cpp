@@ -30,6 +30,7 @@ struct RunArgs {
   double min_range = -1, max_range = -1;
   bool map = false;
   bool keypoints = false;
+  bool covariance = false;
   bool quiet = false;
 };
 
@@ -43,6 +44,7 @@ void run(const RunArgs& a) {
   if (a.threads >= 0) config.num_threads = a.threads;
   if (a.min_range >= 0) config.min_range = a.min_range;
   if (a.max_range >= 0) config.max_range = a.max_range;
+  if (a.covariance) config.compute_covariance = true;
   validate(config);
 
   Outputs outputs;
@@ -124,13 +126,15 @@ void add_run_command(CLI::App& app) {
   sub->add_option("--gt-format", args->gt_format, "auto, tum, kitti or csv")->capture_default_str();
   sub->add_flag("--map", args->map, "also write map.ply (map points with scan index and feature type)");
   sub->add_flag("--keypoints", args->keypoints, "also write keypoints.ply (the last scan's features)");
+  sub->add_flag("--covariance", args->covariance,
+                "also write poses_causal_cov.csv and poses_smoothed_cov.csv (pose covariances; see README)");
   sub->add_flag("-q,--quiet", args->quiet, "no progress output");
   sub->footer(
       "Examples:\n"
       "  form run recording.bag --topic /ouster/points -o out/\n"
       "  form run kitti/2011_09_26_drive_0005_sync/velodyne_points/data --rows 64 --cols 2048\n"
       "  form simulate -o sim/ && form run sim/ --ground-truth sim/ground_truth.tum -o run/ && form report run/\n"
-      "Outputs: poses_causal.*, poses_smoothed.*, stats.csv, config.yaml [, map.ply, keypoints.ply]");
+      "Outputs: poses_causal.*, poses_smoothed.*, stats.csv, config.yaml [, map.ply, keypoints.ply, poses_*_cov.csv]");
   sub->callback([args] { run(*args); });
 }
 

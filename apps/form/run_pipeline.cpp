@@ -10,6 +10,7 @@
 
 #include "form/error.hpp"
 #include "form_io/config_yaml.hpp"
+#include "form_io/covariance_io.hpp"
 #include "form_io/map_writer.hpp"
 #include "progress.hpp"
 
@@ -22,7 +23,8 @@ using Clock = std::chrono::steady_clock;
 // until every earlier scan has left, then written in stamp order.
 class SmoothedWriter {
  public:
-  SmoothedWriter(io::TrajectoryWriter* writer, io::Trajectory* out) : writer_(writer), out_(out) {}
+  SmoothedWriter(io::TrajectoryWriter* writer, io::CovarianceWriter* cov, io::Trajectory* out)
+      : writer_(writer), cov_(cov), out_(out) {}
   void add(const SmoothedPose& p) { pending_[p.scan] = p; }
   void flush_ready(int next_scan) {
     while (next_ < next_scan) {
@@ -42,8 +44,10 @@ class SmoothedWriter {
   void emit(const SmoothedPose& p) {
     out_->push_back({p.stamp, p.pose});
     if (writer_ != nullptr) writer_->write({p.stamp, p.pose});
+    if (cov_ != nullptr) cov_->write(p.stamp, p.covariance);
   }
   io::TrajectoryWriter* writer_;
+  io::CovarianceWriter* cov_;
   io::Trajectory* out_;
   std::map<int, SmoothedPose> pending_;
   int next_ = 0;
@@ -52,14 +56,14 @@ class SmoothedWriter {
 const char* kStatsHeader =
     "scan,stamp,planar_features,point_features,planar_matches,point_matches,icp_iterations,window_size,"
     "keyscans,map_points,ms_extract,ms_map,ms_match,ms_semilinear,ms_full,ms_marginalize,ms_total,"
-    "semilinear_lm_iterations,full_lm_iterations\n";
+    "semilinear_lm_iterations,full_lm_iterations,ms_covariance\n";
 
 std::string stats_line(const ScanStats& s) {
-  return fmt::format("{},{:.9f},{},{},{},{},{},{},{},{},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{},{}\n", s.scan,
+  return fmt::format("{},{:.9f},{},{},{},{},{},{},{},{},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{},{},{:.3f}\n", s.scan,
                      s.stamp, s.planar_features, s.point_features, s.planar_matches, s.point_matches,
                      s.icp_iterations, s.window_size, s.keyscans, s.map_points, s.ms_extract, s.ms_map, s.ms_match,
                      s.ms_semilinear, s.ms_full, s.ms_marginalize, s.ms_total, s.semilinear_lm_iterations,
-                     s.full_lm_iterations);
+                     s.full_lm_iterations, s.ms_covariance);
 }
 
 }  // namespace
@@ -75,6 +79,7 @@ RunResult run_odometry(const FrameSource& next, std::optional<size_t> total, con
   const auto wall0 = Clock::now();
   namespace fs = std::filesystem;
   std::unique_ptr<io::TrajectoryWriter> causal_writer, smoothed_writer;
+  std::unique_ptr<io::CovarianceWriter> causal_cov, smoothed_cov;  // with compute_covariance
   std::ofstream stats;
   if (!outputs.dir.empty()) {
     std::error_code ec;
@@ -85,6 +90,10 @@ RunResult run_odometry(const FrameSource& next, std::optional<size_t> total, con
         (fs::path(outputs.dir) / trajectory_file("causal", outputs.format)).string(), outputs.format);
     smoothed_writer = std::make_unique<io::TrajectoryWriter>(
         (fs::path(outputs.dir) / trajectory_file("smoothed", outputs.format)).string(), outputs.format);
+    if (config.compute_covariance) {
+      causal_cov = std::make_unique<io::CovarianceWriter>((fs::path(outputs.dir) / "poses_causal_cov.csv").string());
+      smoothed_cov = std::make_unique<io::CovarianceWriter>((fs::path(outputs.dir) / "poses_smoothed_cov.csv").string());
+    }
     const std::string stats_path = (fs::path(outputs.dir) / "stats.csv").string();
     stats.open(stats_path);
     if (!stats) throw Error(stats_path + ": cannot write");
@@ -92,7 +101,7 @@ RunResult run_odometry(const FrameSource& next, std::optional<size_t> total, con
   }
 
   Estimator estimator(config);
-  SmoothedWriter smoothed(smoothed_writer.get(), &result.smoothed);
+  SmoothedWriter smoothed(smoothed_writer.get(), smoothed_cov.get(), &result.smoothed);
   Progress progress(label, total, quiet);
   double planar = 0, point = 0;
   int next_scan = 0;  // estimator scan ids count registered scans only
@@ -111,6 +120,7 @@ RunResult run_odometry(const FrameSource& next, std::optional<size_t> total, con
       ++next_scan;
       result.causal.push_back({frame->stamp, pose});
       if (causal_writer) causal_writer->write({frame->stamp, pose});
+      if (causal_cov) causal_cov->write(frame->stamp, estimator.current_covariance());
       const ScanStats& s = estimator.last_stats();
       planar += s.planar_features;
       point += s.point_features;

@@ -45,6 +45,10 @@ struct Config {
   double point_sigma = 1.0;
   double first_pose_sigma = 1e-3;  // prior on the first pose
   int max_lm_iterations = 20;      // Levenberg-Marquardt iterations per solve
+  // Marginal covariance of the newest pose and of each pose leaving the window, from the
+  // information matrix at the solution (README, "Covariances"). Off by default: it costs
+  // one extra linearization and factorization per scan.
+  bool compute_covariance = false;
 
   // --- Keyscans and map (Sec. III-C) ---
   int max_num_keyscans = 50;         // N_key

@@ -8,6 +8,7 @@
 #include <map>
 #include <string>
 
+#include "form/covariance.hpp"
 #include "form/deskew.hpp"
 #include "form/error.hpp"
 #include "form/keyscans.hpp"
@@ -34,6 +35,7 @@ struct WindowScan {
   Vector6d velocity = Vector6d::Zero();  // body velocity over the sweep
   std::vector<int> planar_in_map;
   std::vector<int> point_in_map;
+  Matrix6d covariance = Matrix6d::Zero();  // at its own step (compute_covariance)
   bool deskewed() const { return !times.empty(); }
 };
 
@@ -55,6 +57,7 @@ struct Estimator::Impl {
   int rows = 0, cols = 0;
   Pose current = Pose::Identity();
   ScanStats stats;
+  WindowCovariance cov;  // information of the last full solve (compute_covariance)
 
   explicit Impl(const Config& c)
       : config(c),
@@ -205,6 +208,31 @@ struct Estimator::Impl {
     stats.full_lm_iterations = solve(w, all, variable, config.max_lm_iterations).iterations;
     store(w);
     stats.ms_full += ms_since(t0);
+    if (config.compute_covariance) update_covariance(w, all, variable);
+  }
+
+  // H of the full solve's terms at the solution, over the variable slots only (with
+  // disable_smoothing: the newest pose, conditional on the fixed others).
+  void update_covariance(const Window& w, const Terms& terms, const std::vector<char>& variable) {
+    const auto t0 = Clock::now();
+    const DenseSystem sys = linearize(w, terms);
+    std::vector<int> slots, ids;
+    for (int s = 0; s < w.size(); ++s) {
+      if (variable[static_cast<size_t>(s)] == 0) continue;
+      slots.push_back(s);
+      ids.push_back(w.ids[static_cast<size_t>(s)]);
+    }
+    Eigen::MatrixXd H(6 * slots.size(), 6 * slots.size());
+    for (size_t i = 0; i < slots.size(); ++i)
+      for (size_t j = 0; j < slots.size(); ++j)
+        H.block<6, 6>(6 * static_cast<int>(i), 6 * static_cast<int>(j)) = sys.H.block<6, 6>(6 * slots[i], 6 * slots[j]);
+    cov = WindowCovariance(H, std::move(ids));
+    scans.back().covariance = cov.marginal(scans.back().id);
+    stats.ms_covariance = ms_since(t0);
+  }
+  Matrix6d covariance_of(const WindowScan& s) const {
+    if (!config.compute_covariance) return Matrix6d::Zero();
+    return cov.contains(s.id) ? cov.marginal(s.id) : s.covariance;
   }
 
   // Sec. III-C: keypoints far from the map (or unmatched) become map points.
@@ -243,7 +271,7 @@ struct Estimator::Impl {
     }
     std::erase_if(factors, [&](const PairFactor& f) { return is_leaving(f.query_scan) || is_leaving(f.map_scan); });
     for (const WindowScan& s : scans)
-      if (is_leaving(s.id)) finished.push_back({s.id, s.stamp, s.pose});
+      if (is_leaving(s.id)) finished.push_back({s.id, s.stamp, s.pose, covariance_of(s)});
     std::erase_if(scans, [&](const WindowScan& s) { return is_leaving(s.id); });
   }
 
@@ -284,6 +312,11 @@ struct Estimator::Impl {
       prior.b = Eigen::VectorXd::Zero(6);
       match_scan(scans.back().features, scans.back().pose, k, planar_map, point_map, config.max_dist_matching,
                  matches);
+      if (config.compute_covariance) {
+        Terms t = make_terms();
+        t.linear.push_back(&prior);
+        update_covariance(view(), t, {1});
+      }
     } else {
       optimize(k);
     }
@@ -329,13 +362,32 @@ Pose Estimator::register_scan(const Scan& scan, double stamp) {
 }
 
 const Pose& Estimator::current_pose() const { return impl_->current; }
+
+const Matrix6d& Estimator::current_covariance() const {
+  if (!impl_->config.compute_covariance) throw Error("current_covariance: set Config::compute_covariance");
+  if (impl_->scans.empty()) throw Error("current_covariance: no scan registered yet");
+  return impl_->scans.back().covariance;
+}
+
+Matrix6d Estimator::relative_covariance(int scan) const {
+  const Impl& m = *impl_;
+  if (!m.config.compute_covariance) throw Error("relative_covariance: set Config::compute_covariance");
+  if (m.scans.empty()) throw Error("relative_covariance: no scan registered yet");
+  const auto it = std::find_if(m.scans.begin(), m.scans.end(), [&](const WindowScan& s) { return s.id == scan; });
+  if (it == m.scans.end()) throw Error("relative_covariance: scan " + std::to_string(scan) + " is not in the window");
+  const WindowScan& b = m.scans.back();
+  Eigen::Matrix<double, 12, 12> joint = Eigen::Matrix<double, 12, 12>::Zero();
+  if (m.cov.contains(scan)) joint = m.cov.joint({scan, b.id});
+  else joint.bottomRightCorner<6, 6>() = b.covariance;  // the other pose is fixed
+  return form::relative_covariance(it->pose, b.pose, joint);
+}
 const ScanStats& Estimator::last_stats() const { return impl_->stats; }
 int Estimator::num_scans() const { return impl_->next_id; }
 const Config& Estimator::config() const { return impl_->config; }
 
 std::vector<SmoothedPose> Estimator::window_poses() const {
   std::vector<SmoothedPose> out;
-  for (const WindowScan& s : impl_->scans) out.push_back({s.id, s.stamp, s.pose});
+  for (const WindowScan& s : impl_->scans) out.push_back({s.id, s.stamp, s.pose, impl_->covariance_of(s)});
   return out;
 }
 

@@ -24,6 +24,9 @@ struct SmoothedPose {
   int scan = 0;
   double stamp = 0.0;
   Pose pose = Pose::Identity();
+  // With Config::compute_covariance: the marginal covariance of `pose` (see
+  // current_covariance() for frame and order); zero otherwise.
+  Matrix6d covariance = Matrix6d::Zero();
 };
 
 // What happened while registering one scan. Times in milliseconds.
@@ -41,6 +44,7 @@ struct ScanStats {
   int keyscans = 0;
   int map_points = 0;
   double ms_extract = 0, ms_map = 0, ms_match = 0, ms_semilinear = 0, ms_full = 0, ms_marginalize = 0, ms_total = 0;
+  double ms_covariance = 0;  // part of ms_total; 0 unless Config::compute_covariance
 };
 
 class Estimator {
@@ -57,6 +61,16 @@ class Estimator {
   Pose register_scan(const Scan& scan, double stamp);
 
   const Pose& current_pose() const;
+  // With Config::compute_covariance, the marginal covariance of current_pose() after the
+  // full solve: 6x6, of the right increment [omega; v] of lie.hpp (rotation [rad] about
+  // the pose's own sensor axes, then position [m] in those axes; truth = retract(pose, d)),
+  // relative to the world frame fixed by the first pose. With disable_smoothing it is
+  // conditional on the other (fixed) window poses. Throws form::Error when not computed.
+  const Matrix6d& current_covariance() const;
+  // Covariance of local(X_scan, X_current), the current pose relative to window scan
+  // `scan`, same convention (from the joint covariance; with disable_smoothing the other
+  // pose is fixed). Throws form::Error when not computed or `scan` is not in the window.
+  Matrix6d relative_covariance(int scan) const;
   const ScanStats& last_stats() const;
   int num_scans() const;  // scans registered so far
   const Config& config() const;

@@ -15,6 +15,7 @@ struct PoseSet {
   std::vector<int> scan;
   std::vector<double> stamp;
   std::vector<Pose> pose;
+  std::vector<Matrix6d> covariance;
 };
 PoseSet pose_set(const std::vector<SmoothedPose>& poses) {
   PoseSet out;
@@ -22,7 +23,25 @@ PoseSet pose_set(const std::vector<SmoothedPose>& poses) {
     out.scan.push_back(p.scan);
     out.stamp.push_back(p.stamp);
     out.pose.push_back(p.pose);
+    out.covariance.push_back(p.covariance);
   }
+  return out;
+}
+
+// 6x6 covariances -> (K, 6, 6) or (6, 6).
+pyb::array_t<double> covariance_array(const std::vector<Matrix6d>& v) {
+  pyb::array_t<double> out({static_cast<pyb::ssize_t>(v.size()), pyb::ssize_t{6}, pyb::ssize_t{6}});
+  auto m = out.mutable_unchecked<3>();
+  for (size_t k = 0; k < v.size(); ++k)
+    for (int r = 0; r < 6; ++r)
+      for (int c = 0; c < 6; ++c) m(static_cast<pyb::ssize_t>(k), r, c) = v[k](r, c);
+  return out;
+}
+pyb::array_t<double> covariance_array(const Matrix6d& P) {
+  pyb::array_t<double> out({6, 6});
+  auto m = out.mutable_unchecked<2>();
+  for (int r = 0; r < 6; ++r)
+    for (int c = 0; c < 6; ++c) m(r, c) = P(r, c);
   return out;
 }
 
@@ -52,6 +71,7 @@ pyb::dict stats_dict(const ScanStats& s) {
   d["ms_full"] = s.ms_full;
   d["ms_marginalize"] = s.ms_marginalize;
   d["ms_total"] = s.ms_total;
+  d["ms_covariance"] = s.ms_covariance;
   return d;
 }
 
@@ -64,6 +84,9 @@ void bind_results(pyb::module_& m) {
       .def_property_readonly("scan", [](const PoseSet& p) { return to_array(p.scan); })
       .def_property_readonly("stamp", [](const PoseSet& p) { return to_array(p.stamp); })
       .def_property_readonly("pose", [](const PoseSet& p) { return to_array(p.pose); })
+      .def_property_readonly("covariance", [](const PoseSet& p) { return covariance_array(p.covariance); },
+                             "(K, 6, 6) pose covariances (zeros unless Config.compute_covariance); "
+                             "order and frame as Estimator.current_covariance()")
       .def("__len__", [](const PoseSet& p) { return p.scan.size(); })
       .def("__repr__", [](const PoseSet& p) { return "form.PoseSet(" + std::to_string(p.scan.size()) + " poses)"; });
 
@@ -94,6 +117,7 @@ void bind_results(pyb::module_& m) {
       .def_readonly("ms_full", &ScanStats::ms_full)
       .def_readonly("ms_marginalize", &ScanStats::ms_marginalize)
       .def_readonly("ms_total", &ScanStats::ms_total)
+      .def_readonly("ms_covariance", &ScanStats::ms_covariance)
       .def("to_dict", &stats_dict)
       .def("__repr__", [](const ScanStats& s) {
         return "form.ScanStats(scan=" + std::to_string(s.scan) + ", planar=" + std::to_string(s.planar_features) +
@@ -135,6 +159,15 @@ void bind_estimator(pyb::module_& m) {
           "`columns`). times: per-point offsets from the sweep start [s]. Raises form.Error on bad input,\n"
           "leaving the estimator unchanged.")
       .def_property_readonly("current_pose", [](const PyEstimator& e) { return to_array(e.est.current_pose()); })
+      .def(
+          "current_covariance", [](const PyEstimator& e) { return covariance_array(e.est.current_covariance()); },
+          "With Config.compute_covariance: the 6x6 marginal covariance of current_pose, of the right\n"
+          "increment [rotation (rad) about the pose's own axes; position (m) in those axes].\n"
+          "Raises form.Error when covariances are not computed.")
+      .def(
+          "relative_covariance", [](const PyEstimator& e, int scan) { return covariance_array(e.est.relative_covariance(scan)); },
+          pyb::arg("scan"),
+          "6x6 covariance of the current pose relative to window scan `scan` (same convention).")
       .def_property_readonly("last_stats", [](const PyEstimator& e) { return e.est.last_stats(); })
       .def_property_readonly("num_scans", [](const PyEstimator& e) { return e.est.num_scans(); })
       .def_property_readonly("config", [](const PyEstimator& e) { return e.est.config(); })

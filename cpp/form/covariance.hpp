@@ -1,0 +1,56 @@
+#pragma once
+// Marginal pose covariances from the dense Gauss-Newton information matrix of the window
+// at the solution (beyond the paper). The covariance of slot k is the 6x6 block of H^{-1},
+// found by solving H x = e_j for the 6 unit columns of that block with one Cholesky
+// factorization (H is never inverted).
+//
+// Frame and order: a covariance P of pose X (sensor-to-world) is that of the right
+// increment d = [omega; v] of lie.hpp, X_true = retract(X, d): omega [rad] rotates about the
+// sensor axes of X, v [m] is the position error in the sensor axes of X. Rows/columns
+// 0-2 are rotation, 3-5 translation. covariance_in_world() gives the same error as a
+// rotation about the world axes and a position error in world axes.
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+#include <vector>
+
+#include "form/lie.hpp"
+
+namespace form {
+
+class WindowCovariance {
+ public:
+  WindowCovariance() = default;
+  // H: information over `ids` (one 6-block each, in this order). A block without
+  // constraints gets a tiny floor (as in marginalization), i.e. a huge covariance.
+  WindowCovariance(const Eigen::MatrixXd& H, std::vector<int> ids);
+
+  bool empty() const { return ids_.empty(); }
+  bool contains(int scan) const { return slot(scan) >= 0; }
+  // [H^{-1}] block of `scan`; throws form::Error when the scan is not in the system.
+  Matrix6d marginal(int scan) const;
+  // Joint covariance of several scans (6 rows per scan, in the given order).
+  Eigen::MatrixXd joint(const std::vector<int>& scans) const;
+
+ private:
+  int slot(int scan) const;
+  std::vector<int> ids_;
+  Eigen::LLT<Eigen::MatrixXd> llt_;
+};
+
+// P expressed as [world rotation error; world position error]: both halves rotated by R.
+inline Matrix6d covariance_in_world(const Pose& X, const Matrix6d& P) {
+  Matrix6d A = Matrix6d::Zero();
+  A.topLeftCorner<3, 3>() = X.linear();
+  A.bottomRightCorner<3, 3>() = X.linear();
+  return A * P * A.transpose();
+}
+
+// Covariance of the relative pose local(Xa, Xb) (b in a's frame, same increment
+// convention) from the joint covariance of (a, b) (12x12, a first), to first order.
+Matrix6d relative_covariance(const Pose& Xa, const Pose& Xb, const Eigen::Matrix<double, 12, 12>& joint);
+
+// Normalized estimation error squared e^T P^{-1} e with e = local(estimate, truth): the
+// increment that takes the estimate to the truth, in the convention P describes.
+double nees(const Pose& truth, const Pose& estimate, const Matrix6d& P);
+
+}  // namespace form
