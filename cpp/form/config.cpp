@@ -28,6 +28,7 @@ void validate(const Config& c) {
   require(std::isfinite(c.feature_sigma) && c.feature_sigma > 0, "feature_sigma", "must be > 0");
   require(std::isfinite(c.point_sigma) && c.point_sigma > 0, "point_sigma", "must be > 0");
   require(std::isfinite(c.first_pose_sigma) && c.first_pose_sigma > 0, "first_pose_sigma", "must be > 0");
+  require(std::isfinite(c.covariance_scale) && c.covariance_scale > 0, "covariance_scale", "must be > 0");
   require(c.max_lm_iterations >= 1, "max_lm_iterations", "must be >= 1");
   require(c.max_num_keyscans >= 1, "max_num_keyscans", "must be >= 1");
   require(c.max_num_recent_scans >= 1, "max_num_recent_scans", "must be >= 1");

@@ -49,6 +49,10 @@ struct Config {
   // information matrix at the solution (README, "Covariances"). Off by default: it costs
   // one extra linearization and factorization per scan.
   bool compute_covariance = false;
+  // Multiplies every covariance: the information matrix treats thousands of residuals
+  // as independent and ignores motion-distortion errors, so it is overconfident. 35 is
+  // the geometric mean over simulated scenes of (mean NEES / 6); README, "Covariances".
+  double covariance_scale = 35.0;
 
   // --- Keyscans and map (Sec. III-C) ---
   int max_num_keyscans = 50;         // N_key

@@ -7,7 +7,8 @@
 
 namespace form {
 
-WindowCovariance::WindowCovariance(const Eigen::MatrixXd& H, std::vector<int> ids) : ids_(std::move(ids)) {
+WindowCovariance::WindowCovariance(const Eigen::MatrixXd& H, std::vector<int> ids, double scale)
+    : ids_(std::move(ids)), scale_(scale) {
   if (H.rows() != 6 * static_cast<int>(ids_.size()) || H.cols() != H.rows()) {
     throw Error("covariance: information matrix is " + std::to_string(H.rows()) + " x " + std::to_string(H.cols()) +
                 " for " + std::to_string(ids_.size()) + " poses");
@@ -38,7 +39,7 @@ Eigen::MatrixXd WindowCovariance::joint(const std::vector<int>& scans) const {
   const Eigen::MatrixXd X = llt_.solve(E);
   Eigen::MatrixXd out(m, m);
   for (size_t i = 0; i < slots.size(); ++i) out.middleRows<6>(6 * static_cast<int>(i)) = X.middleRows<6>(6 * slots[i]);
-  return 0.5 * (out + out.transpose());
+  return 0.5 * scale_ * (out + out.transpose());
 }
 
 Matrix6d WindowCovariance::marginal(int scan) const { return joint({scan}); }

@@ -22,7 +22,8 @@ class WindowCovariance {
   WindowCovariance() = default;
   // H: information over `ids` (one 6-block each, in this order). A block without
   // constraints gets a tiny floor (as in marginalization), i.e. a huge covariance.
-  WindowCovariance(const Eigen::MatrixXd& H, std::vector<int> ids);
+  // Every covariance returned is multiplied by `scale` (Config::covariance_scale).
+  WindowCovariance(const Eigen::MatrixXd& H, std::vector<int> ids, double scale = 1.0);
 
   bool empty() const { return ids_.empty(); }
   bool contains(int scan) const { return slot(scan) >= 0; }
@@ -34,6 +35,7 @@ class WindowCovariance {
  private:
   int slot(int scan) const;
   std::vector<int> ids_;
+  double scale_ = 1.0;
   Eigen::LLT<Eigen::MatrixXd> llt_;
 };
 

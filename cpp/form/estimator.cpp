@@ -226,7 +226,7 @@ struct Estimator::Impl {
     for (size_t i = 0; i < slots.size(); ++i)
       for (size_t j = 0; j < slots.size(); ++j)
         H.block<6, 6>(6 * static_cast<int>(i), 6 * static_cast<int>(j)) = sys.H.block<6, 6>(6 * slots[i], 6 * slots[j]);
-    cov = WindowCovariance(H, std::move(ids));
+    cov = WindowCovariance(H, std::move(ids), config.covariance_scale);
     scans.back().covariance = cov.marginal(scans.back().id);
     stats.ms_covariance = ms_since(t0);
   }

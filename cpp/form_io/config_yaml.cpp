@@ -45,6 +45,7 @@ const std::vector<Param>& params() {
       {"first_pose_sigma", &Config::first_pose_sigma, "standard deviation of the prior on the first pose"},
       {"max_lm_iterations", &Config::max_lm_iterations, "Levenberg-Marquardt iterations per solve"},
       {"compute_covariance", &Config::compute_covariance, "marginal covariances of the newest and the smoothed poses"},
+      {"covariance_scale", &Config::covariance_scale, "inflation of the covariances (measured consistency correction)"},
       {"max_num_keyscans", &Config::max_num_keyscans, "N_key: maximum keyscans in the window"},
       {"max_num_recent_scans", &Config::max_num_recent_scans, "N_recent: recent scans in the window"},
       {"max_steps_unused_keyscan", &Config::max_steps_unused_keyscan, "N_marg: steps a keyscan may go unmatched before it is marginalized"},

@@ -72,3 +72,29 @@ def test_form_run_helper(sim_scans, one_thread):
     assert len(causal) == len(smoothed) == len(sim_scans)
     assert np.array_equal(causal.stamps, [s.stamp for s in sim_scans])
     assert np.array_equal(smoothed.stamps, causal.stamps)
+
+
+def test_covariances(sim, sim_scans):
+    with pytest.raises(form.Error):
+        est = form.Estimator(form.Config(num_threads=1))
+        est.register_scan(sim_scans[0].scan, sim_scans[0].stamp)
+        est.current_covariance()
+    cfg = form.Config(num_threads=1, compute_covariance=True)
+    est = form.Estimator(cfg)
+    left = []
+    for s in sim_scans:
+        est.register_scan(s.scan, s.stamp)
+        P = est.current_covariance()
+        assert P.shape == (6, 6) and np.allclose(P, P.T)
+        assert np.linalg.eigvalsh(P).min() > 0
+        left.append(est.pop_smoothed())
+    assert est.last_stats.ms_covariance > 0
+    cov = np.concatenate([p.covariance for p in left if len(p)] + [est.window_poses().covariance])
+    assert cov.shape == (len(sim_scans), 6, 6)
+    assert np.all(np.linalg.eigvalsh(cov).min(axis=1) > 0)
+    # The first pose carries only its prior: first_pose_sigma^2 I, times the inflation.
+    assert np.allclose(cov[0], cfg.covariance_scale * cfg.first_pose_sigma**2 * np.eye(6), rtol=1e-6)
+    # Scan-to-scan uncertainty is far below the uncertainty relative to the world frame.
+    prev = est.window_poses().scan[-2]
+    R = est.relative_covariance(int(prev))
+    assert R.shape == (6, 6) and np.trace(R) < np.trace(est.current_covariance())

@@ -32,6 +32,7 @@ TEST(Covariance, BlocksOfTheInverse) {
   const Eigen::MatrixXd j = cov.joint({9, 4});
   EXPECT_TRUE(j.block(0, 0, 6, 6).isApprox(inv.block(12, 12, 6, 6), 1e-9));
   EXPECT_TRUE(j.block(0, 6, 6, 6).isApprox(inv.block(12, 0, 6, 6), 1e-9));
+  EXPECT_TRUE(WindowCovariance(H, {4, 7, 9}, 3.0).marginal(9).isApprox(3.0 * cov.marginal(9), 1e-12));
   EXPECT_FALSE(cov.contains(5));
   EXPECT_THROW(cov.marginal(5), Error);
   EXPECT_THROW(WindowCovariance(H, {1, 2}), Error);
@@ -157,7 +158,7 @@ TEST(Covariance, EstimatorCovariancesArePositiveAndGrowWithSigma) {
   c.num_threads = 1;
   const StreetRun a = run_street(c, 15);
   // The first pose carries only its prior.
-  EXPECT_TRUE(a.causal[0].isApprox(c.first_pose_sigma * c.first_pose_sigma * Matrix6d::Identity(), 1e-6));
+  EXPECT_TRUE(a.causal[0].isApprox(c.covariance_scale * c.first_pose_sigma * c.first_pose_sigma * Matrix6d::Identity(), 1e-6));
   for (const Matrix6d& P : a.causal) EXPECT_TRUE(is_spd(P));
   ASSERT_EQ(a.smoothed.size(), 15u);
   for (const SmoothedPose& s : a.smoothed) EXPECT_TRUE(is_spd(s.covariance)) << s.scan;

@@ -31,8 +31,15 @@ struct Stat {
 };
 
 struct Nees {
-  Stat rel1, rel10, causal, smoothed;
+  Stat rel1, rel5, causal, smoothed;
+  Stat rel1_rot, rel1_pos;  // the 3-dof rotation and position blocks of rel1
+  Stat matches;             // matches of the newest scan
 };
+
+double block_nees(const Vector6d& e, const Matrix6d& P, int b) {
+  const Eigen::Vector3d x = e.segment<3>(b);
+  return x.dot(P.block<3, 3>(b, b).ldlt().solve(x));
+}
 
 Nees measure(const sim::SimOptions& o, const Config& c) {
   const sim::Simulator s(o);
@@ -47,12 +54,18 @@ Nees measure(const sim::SimOptions& o, const Config& c) {
     for (const SmoothedPose& p : est.pop_smoothed())
       if (p.scan > 0) out.smoothed.v.push_back(nees(gt[static_cast<size_t>(p.scan)], p.pose, p.covariance));
     const std::vector<SmoothedPose> w = est.window_poses();
-    for (int lag : {1, 10}) {
+    out.matches.v.push_back(est.last_stats().planar_matches + est.last_stats().point_matches);
+    for (int lag : {1, 5}) {
       const auto it = std::find_if(w.begin(), w.end(), [&](const SmoothedPose& p) { return p.scan == i - lag; });
       if (it == w.end()) continue;
       const Pose truth = gt[static_cast<size_t>(i - lag)].inverse() * scan.pose;
       const Pose rel = it->pose.inverse() * X;
-      (lag == 1 ? out.rel1 : out.rel10).v.push_back(nees(truth, rel, est.relative_covariance(i - lag)));
+      const Matrix6d P = est.relative_covariance(i - lag);
+      (lag == 1 ? out.rel1 : out.rel5).v.push_back(nees(truth, rel, P));
+      if (lag == 1) {
+        out.rel1_rot.v.push_back(block_nees(local(rel, truth), P, 0));
+        out.rel1_pos.v.push_back(block_nees(local(rel, truth), P, 3));
+      }
     }
   }
   return out;
@@ -64,9 +77,12 @@ void print(const std::string& name, const Nees& n) {
                 s.pct(0.5), s.pct(0.9));
   };
   row("rel1", n.rel1);
-  row("rel10", n.rel10);
+  row("rel1_rot", n.rel1_rot);
+  row("rel1_pos", n.rel1_pos);
+  row("rel5", n.rel5);
   row("causal", n.causal);
   row("smoothed", n.smoothed);
+  row("matches", n.matches);
 }
 
 sim::SimOptions scene(const char* sc, const char* sensor, const char* motion, double duration, unsigned seed) {
@@ -79,14 +95,38 @@ sim::SimOptions scene(const char* sc, const char* sensor, const char* motion, do
   return o;
 }
 
+// Urban drive, VLP-16, 6 s. A consistent estimate has rel1 NEES ~ chi-square(6): over ~60
+// scans the mean would lie in 6 +- 1.4 (3 sigma of the mean, sqrt(12 / 60)) were the scans
+// independent. The raw information (covariance_scale 1) is overconfident: the measured
+// mean on this, the gentlest scene, is 4.7 (12.1 over 10 s); on the handheld and ATV
+// scenes it is 20x-600x the dof (README table). The test allows a factor 3 around 6 for
+// the raw covariance here, and checks the default inflation keeps the scaled mean inside
+// the range measured over all scenes with margin (6 / 50 to 6 * 20).
+TEST(CovarianceConsistency, UrbanDriveNeesWithinBand) {
+  Config raw;
+  raw.compute_covariance = true;
+  raw.covariance_scale = 1.0;
+  const sim::SimOptions o = scene("urban", "vlp16", "car", 6.0, 1);
+  const Nees n = measure(o, raw);
+  print("urban/vlp16/car/6s raw", n);
+  ASSERT_GT(n.rel1.v.size(), 50u);
+  EXPECT_GT(n.rel1.mean(), 6.0 / 3);
+  EXPECT_LT(n.rel1.mean(), 6.0 * 3);
+  const double scaled = n.rel1.mean() / Config().covariance_scale;  // NEES is inverse in the scale
+  EXPECT_GT(scaled, 6.0 / 50);
+  EXPECT_LT(scaled, 6.0 * 20);
+}
+
 // The measurement behind the README table (slow: run with --gtest_also_run_disabled_tests).
 TEST(CovarianceConsistency, DISABLED_Table) {
   Config c;
   c.compute_covariance = true;
+  c.covariance_scale = 1.0;  // raw
   const double d = std::getenv("FORM_NEES_DURATION") ? std::atof(std::getenv("FORM_NEES_DURATION")) : 10.0;
-  for (unsigned seed : {1u, 2u}) {
+  const int seeds = std::getenv("FORM_NEES_SEEDS") ? std::atoi(std::getenv("FORM_NEES_SEEDS")) : 2;
+  for (unsigned seed = 1; seed <= static_cast<unsigned>(seeds); ++seed) {
     for (const auto& [sc, sensor, motion] : {std::tuple{"urban", "vlp16", "car"}, std::tuple{"campus", "os1-64", "handheld"},
-                                             std::tuple{"corridor", "os0-128", "handheld"}, std::tuple{"forest", "hdl32", "atv"}}) {
+                                             std::tuple{"corridor", "os0-128", "handheld"}, std::tuple{"forest", "hdl64", "atv"}}) {
       const std::string name = std::string(sc) + "/" + sensor + "/" + motion + "/s" + std::to_string(seed);
       print(name, measure(scene(sc, sensor, motion, d, seed), c));
       std::fflush(stdout);
