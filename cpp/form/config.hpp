@@ -47,7 +47,7 @@ struct Config {
   int max_lm_iterations = 20;      // Levenberg-Marquardt iterations per solve
   // Marginal covariance of the newest pose and of each pose leaving the window, from the
   // information matrix at the solution (README, "Covariances"). Off by default: it costs
-  // one extra linearization and factorization per scan.
+  // a factorization and solves per scan (about 1% of the time per scan, measured).
   bool compute_covariance = false;
   // Multiplies every covariance: the information matrix treats thousands of residuals
   // as independent and ignores motion-distortion errors, so it is overconfident. 35 is

@@ -122,7 +122,8 @@ double total_cost(const Window& w, const std::vector<Pose>& poses, const Terms& 
   return cost;
 }
 
-SolveReport solve(Window& w, const Terms& terms, const std::vector<char>& variable, int max_iterations) {
+SolveReport solve(Window& w, const Terms& terms, const std::vector<char>& variable, int max_iterations,
+                  DenseSystem* last) {
   SolveReport report;
   std::vector<int> var_slots;
   for (int s = 0; s < w.size(); ++s) {
@@ -182,6 +183,7 @@ SolveReport solve(Window& w, const Terms& terms, const std::vector<char>& variab
     sys = linearize(w, terms);
   }
   for (auto& p : w.poses) p = normalized(p);
+  if (last != nullptr) *last = std::move(sys);
   return report;
 }
 

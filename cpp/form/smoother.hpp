@@ -53,7 +53,9 @@ struct SolveReport {
 };
 
 // Levenberg-Marquardt on the poses of the slots with variable[slot] != 0; the others stay
-// fixed. Updates window.poses in place.
-SolveReport solve(Window& window, const Terms& terms, const std::vector<char>& variable, int max_iterations);
+// fixed. Updates window.poses in place. `last`, when given, receives the last Gauss-Newton
+// system built: at the final poses, or (after a converged last step) one step before them.
+SolveReport solve(Window& window, const Terms& terms, const std::vector<char>& variable, int max_iterations,
+                  DenseSystem* last = nullptr);
 
 }  // namespace form
