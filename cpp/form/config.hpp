@@ -50,9 +50,9 @@ struct Config {
   // a factorization and solves per scan (about 1% of the time per scan, measured).
   bool compute_covariance = false;
   // Multiplies every covariance: the information matrix treats thousands of residuals
-  // as independent and ignores motion-distortion errors, so it is overconfident. 35 is
-  // the geometric mean over simulated scenes of (mean NEES / 6); README, "Covariances".
-  double covariance_scale = 35.0;
+  // as independent and ignores motion-distortion errors, so it is overconfident. 60 is
+  // the geometric mean over 8 simulated sequences of (mean NEES / 6); README, "Covariances".
+  double covariance_scale = 60.0;
 
   // --- Keyscans and map (Sec. III-C) ---
   int max_num_keyscans = 50;         // N_key

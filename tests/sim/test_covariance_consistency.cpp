@@ -99,9 +99,9 @@ sim::SimOptions scene(const char* sc, const char* sensor, const char* motion, do
 // scans the mean would lie in 6 +- 1.4 (3 sigma of the mean, sqrt(12 / 60)) were the scans
 // independent. The raw information (covariance_scale 1) is overconfident: the measured
 // mean on this, the gentlest scene, is 4.7 (12.1 over 10 s); on the handheld and ATV
-// scenes it is 20x-600x the dof (README table). The test allows a factor 3 around 6 for
-// the raw covariance here, and checks the default inflation keeps the scaled mean inside
-// the range measured over all scenes with margin (6 / 50 to 6 * 20).
+// scenes it is 20x-8000x the dof (README table). The test allows a factor 3 around 6 for
+// the raw covariance here, and checks the default inflation (60) keeps the scaled mean
+// inside the range measured over the scenes, with margin (6 / 100 to 6 * 20).
 TEST(CovarianceConsistency, UrbanDriveNeesWithinBand) {
   Config raw;
   raw.compute_covariance = true;
@@ -113,7 +113,7 @@ TEST(CovarianceConsistency, UrbanDriveNeesWithinBand) {
   EXPECT_GT(n.rel1.mean(), 6.0 / 3);
   EXPECT_LT(n.rel1.mean(), 6.0 * 3);
   const double scaled = n.rel1.mean() / Config().covariance_scale;  // NEES is inverse in the scale
-  EXPECT_GT(scaled, 6.0 / 50);
+  EXPECT_GT(scaled, 6.0 / 100);
   EXPECT_LT(scaled, 6.0 * 20);
 }
 
