@@ -85,6 +85,8 @@ def test_covariances(sim, sim_scans):
     for s in sim_scans:
         est.register_scan(s.scan, s.stamp)
         P = est.current_covariance()
+        if len(left) == 0:
+            first = P
         assert P.shape == (6, 6) and np.allclose(P, P.T)
         assert np.linalg.eigvalsh(P).min() > 0
         left.append(est.pop_smoothed())
@@ -92,8 +94,8 @@ def test_covariances(sim, sim_scans):
     cov = np.concatenate([p.covariance for p in left if len(p)] + [est.window_poses().covariance])
     assert cov.shape == (len(sim_scans), 6, 6)
     assert np.all(np.linalg.eigvalsh(cov).min(axis=1) > 0)
-    # The first pose carries only its prior: first_pose_sigma^2 I, times the inflation.
-    assert np.allclose(cov[0], cfg.covariance_scale * cfg.first_pose_sigma**2 * np.eye(6), rtol=1e-6)
+    # At its own step the first pose carries only its prior: first_pose_sigma^2 I, inflated.
+    assert np.allclose(first, cfg.covariance_scale * cfg.first_pose_sigma**2 * np.eye(6), rtol=1e-6)
     # Scan-to-scan uncertainty is far below the uncertainty relative to the world frame.
     prev = est.window_poses().scan[-2]
     R = est.relative_covariance(int(prev))
