@@ -37,6 +37,7 @@ void validate(const Config& c) {
   require(kernel >= static_cast<int>(RobustKernel::None) && kernel <= static_cast<int>(RobustKernel::GemanMcClure),
           "robust_kernel", "must be one of none, huber, cauchy, geman_mcclure");
   require(std::isfinite(c.robust_scale) && c.robust_scale >= 0, "robust_scale", "must be >= 0 (0 = automatic)");
+  require(std::isfinite(c.covariance_scale) && c.covariance_scale > 0, "covariance_scale", "must be > 0");
   require(c.max_lm_iterations >= 1, "max_lm_iterations", "must be >= 1");
   require(c.max_num_keyscans >= 1, "max_num_keyscans", "must be >= 1");
   require(c.max_num_recent_scans >= 1, "max_num_recent_scans", "must be >= 1");

@@ -52,6 +52,14 @@ struct Config {
   double prediction_sigma = 0.1;      // translation [m]
   double prediction_sigma_deg = 0.5;  // rotation [deg]
   int max_lm_iterations = 20;      // Levenberg-Marquardt iterations per solve
+  // Marginal covariance of the newest pose and of each pose leaving the window, from the
+  // information matrix at the solution (README, "Covariances"). Off by default: it costs
+  // a factorization and solves per scan (about 1% of the time per scan, measured).
+  bool compute_covariance = false;
+  // Multiplies every covariance: the information matrix treats thousands of residuals
+  // as independent and ignores motion-distortion errors, so it is overconfident. 60 is
+  // the geometric mean over 8 simulated sequences of (mean NEES / 6); README, "Covariances".
+  double covariance_scale = 60.0;
 
   // --- Robust matching (beyond the paper) ---
   // Kernel on every match residual, in the ICP solves and the full solve (robust_kernel.hpp).

@@ -26,9 +26,18 @@ TEST(BudgetCli, TinyBudgetRunsAndIsRecorded) {
   std::getline(stats, header);
   EXPECT_NE(header.find(",ms_normals,feature_fraction,icp_budget_stop,late,lm_budget_cap"), std::string::npos) << header;
   while (std::getline(stats, row)) last = row;
-  // The last scan ran at the smallest feature fraction (0.2), late: "...,0.200,<stop>,1,<cap>".
-  EXPECT_NE(last.find(",0.200,"), std::string::npos) << last;
-  EXPECT_EQ(last.substr(last.size() - 4, 2), ",1") << last;
+  const auto column = [](const std::string& line, const std::string& name_line, const std::string& name) {
+    std::vector<std::string> names, values;
+    std::string cell;
+    for (std::istringstream in(name_line); std::getline(in, cell, ',');) names.push_back(cell);
+    for (std::istringstream in(line); std::getline(in, cell, ',');) values.push_back(cell);
+    const auto it = std::find(names.begin(), names.end(), name);
+    const size_t i = static_cast<size_t>(it - names.begin());
+    return i < values.size() ? values[i] : std::string("<missing>");
+  };
+  // The last scan ran at the smallest feature fraction (0.2), late.
+  EXPECT_EQ(column(last, header, "feature_fraction"), "0.200") << last;
+  EXPECT_EQ(column(last, header, "late"), "1") << last;
 }
 
 }  // namespace
