@@ -33,7 +33,9 @@ struct RunArgs {
   bool quiet = false;
 };
 
-// Ctrl-C only raises a flag; the loop finishes the current scan and closes the files.
+// Ctrl-C only raises a flag; the loop finishes the current scan and closes the files, and the
+// command then exits with kInterruptedExit.
+constexpr int kInterruptedExit = 130;
 std::atomic<bool> g_stop{false};
 extern "C" void on_sigint(int) { g_stop.store(true); }
 
@@ -56,7 +58,10 @@ void run(const RunArgs& a) {
   // Skip to --start, then stop after --max-scans.
   int seen = 0, given = 0;
   for (; seen < a.start; ++seen) {
-    if (!source->next()) throw Error(a.path + ": has only " + std::to_string(seen) + " scans, --start is " + std::to_string(a.start));
+    try {
+      if (!source->next()) throw Error(a.path + ": has only " + std::to_string(seen) + " scans, --start is " + std::to_string(a.start));
+    } catch (const io::EmptyScan&) {  // skipped anyway
+    }
   }
   std::optional<size_t> total = source->size_hint();
   if (total) total = *total > static_cast<size_t>(a.start) ? *total - static_cast<size_t>(a.start) : 0;
@@ -93,6 +98,8 @@ void run(const RunArgs& a) {
   }
   lines.push_back(fmt::format("outputs in {}/", a.out));
   for (const std::string& l : lines) fmt::print("{}\n", l);
+  // The shell convention for a run ended by SIGINT (128 + 2), so scripts can tell it from a full run.
+  if (result.interrupted) throw CLI::RuntimeError(kInterruptedExit);
   if (result.scans == 0) throw Error(a.path + ": no scan could be registered");
 }
 

@@ -3,6 +3,7 @@
 #include <fmt/core.h>
 
 #include <chrono>
+#include <exception>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -96,12 +97,25 @@ RunResult run_odometry(const FrameSource& next, std::optional<size_t> total, con
   Progress progress(label, total, quiet);
   double planar = 0, point = 0;
   int next_scan = 0;  // estimator scan ids count registered scans only
+  std::exception_ptr read_error;
   while (true) {
     if (stop != nullptr && stop->load()) {
       result.interrupted = true;
       break;
     }
-    std::optional<io::Frame> frame = next();
+    std::optional<io::Frame> frame;
+    try {
+      frame = next();
+    } catch (const io::EmptyScan& e) {  // readable but empty: skipped like a rejected scan
+      ++result.skipped;
+      if (!quiet) fmt::print(stderr, "\nform: warning: scan {} skipped: {}\n", e.index, e.what());
+      progress.update(result.scans + result.skipped, result.hz());
+      continue;
+    } catch (const form::Error&) {
+      // Unreadable data ends the stream: finish the outputs of the scans read so far, then report.
+      read_error = std::current_exception();
+      break;
+    }
     if (!frame) break;
     const auto t0 = Clock::now();
     try {
@@ -147,6 +161,7 @@ RunResult run_odometry(const FrameSource& next, std::optional<size_t> total, con
     result.point_per_scan = point / static_cast<double>(result.scans);
   }
   result.wall_s = std::chrono::duration<double>(Clock::now() - wall0).count();
+  if (read_error) std::rethrow_exception(read_error);
   return result;
 }
 

@@ -34,7 +34,11 @@ class FileSequenceSource : public ScanSource {
     rate_ = options.rate_hz > 0 ? options.rate_hz : rate_from_stamps(seq_.stamps);
     if (!(rate_ > 0)) rate_ = 10.0;
     organize_ = organize_options(options, rate_);
-    first_ = read(0);
+    try {
+      first_ = read(0);  // fails early on an unreadable first file
+    } catch (const EmptyScan&) {
+      // Readable but empty: next() reads it again and reports it, so the caller can skip it.
+    }
   }
 
   std::optional<Frame> next() override {

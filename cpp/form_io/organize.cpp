@@ -148,7 +148,27 @@ double earliest_ring_start(const std::vector<Eigen::Vector3f>& xyz, const std::v
   return first_azimuth;
 }
 
+// Points the grid will hold: real returns (finite, non-zero, finite time) within the range limits.
+std::vector<std::uint8_t> kept_points(const RawCloud& cloud, const OrganizeOptions& options) {
+  const size_t n = cloud.xyz.size();
+  std::vector<std::uint8_t> keep(n, 0);
+  const double min_r2 = options.min_range * options.min_range;
+  const double max_r2 = options.max_range > 0 ? options.max_range * options.max_range : std::numeric_limits<double>::infinity();
+  const bool times = cloud.time.size() == n;
+  for (size_t i = 0; i < n; ++i) {
+    const Eigen::Vector3f& p = cloud.xyz[i];
+    const double r2 = p.cast<double>().squaredNorm();
+    keep[i] = usable_point(p) && r2 >= min_r2 && r2 <= max_r2 && (!times || std::isfinite(cloud.time[i]));
+  }
+  return keep;
+}
+
 }  // namespace
+
+size_t count_usable_points(const RawCloud& cloud, const OrganizeOptions& options) {
+  const std::vector<std::uint8_t> keep = kept_points(cloud, options);
+  return static_cast<size_t>(std::count(keep.begin(), keep.end(), std::uint8_t{1}));
+}
 
 void normalize_times(RawCloud& cloud) {
   if (cloud.time.empty()) return;
@@ -186,15 +206,7 @@ form::Scan organize(const RawCloud& cloud, const OrganizeOptions& options) {
   if (!cloud.time.empty() && cloud.time.size() != n) fail(cloud, "time field has " + std::to_string(cloud.time.size()) + " values for " + std::to_string(n) + " points");
   if (options.rows < 0 || options.cols < 0) fail(cloud, "negative rows or cols option");
 
-  // Points the grid will hold: real returns within the range limits.
-  std::vector<std::uint8_t> keep(n, 0);
-  const double min_r2 = options.min_range * options.min_range;
-  const double max_r2 = options.max_range > 0 ? options.max_range * options.max_range : std::numeric_limits<double>::infinity();
-  for (size_t i = 0; i < n; ++i) {
-    const Eigen::Vector3f& p = cloud.xyz[i];
-    const double r2 = p.cast<double>().squaredNorm();
-    keep[i] = usable_point(p) && r2 >= min_r2 && r2 <= max_r2 && (cloud.time.empty() || std::isfinite(cloud.time[i]));
-  }
+  const std::vector<std::uint8_t> keep = kept_points(cloud, options);
 
   // ---- rows
   const bool organized_buffer = cloud.ring.empty() && cloud.rows > 0 && cloud.cols > 0 &&

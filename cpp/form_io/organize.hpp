@@ -33,6 +33,10 @@ struct OrganizeOptions {
 // Throws form::Error naming cloud.origin on inconsistent input (field sizes, ring >= rows, ...).
 form::Scan organize(const RawCloud& cloud, const OrganizeOptions& options);
 
+// Points organize() would put in the grid: finite, non-zero, with a finite time (when the cloud
+// has times), within options' range limits. 0 means the sweep is readable but empty.
+size_t count_usable_points(const RawCloud& cloud, const OrganizeOptions& options);
+
 // Converts cloud.time to offsets from the sweep start and moves cloud.stamp to the sweep start:
 // absolute stamps (first time > 1e5 s) become relative to cloud.stamp first, then a negative
 // minimum (times relative to the sweep end, or to its middle) shifts stamp and times so the

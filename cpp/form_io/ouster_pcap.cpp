@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <exception>
 #include <filesystem>
 #include <limits>
 
@@ -45,10 +46,19 @@ class OusterPcapSource : public ScanSource {
     translation_ = meta_.lidar_to_sensor.topRightCorner<3, 1>();
     poses_path_ = find_poses(path);
     if (!poses_path_.empty()) poses_ = read_kitti_poses(poses_path_);
-    first_ = read_next();  // fails early on a bad capture; stamps the reference poses
+    try {
+      first_ = read_next();  // fails early on a bad capture; stamps the reference poses
+    } catch (const EmptyScan&) {
+      first_empty_ = std::current_exception();  // reported by the first next(), which may skip it
+    }
   }
 
   std::optional<Frame> next() override {
+    if (first_empty_) {
+      std::exception_ptr e = first_empty_;
+      first_empty_ = nullptr;
+      std::rethrow_exception(e);
+    }
     if (first_) {
       std::optional<Frame> f = std::move(first_);
       first_.reset();
@@ -92,9 +102,17 @@ class OusterPcapSource : public ScanSource {
       if (p.truncated) throw form::Error(path_ + " (packet " + std::to_string(p.number) + "): truncated lidar packet");
       std::optional<Frame> done;
       const int frame_id = packet_frame_id(p);
-      if (have_frame_ && frame_id != frame_id_) done = finish();
+      std::exception_ptr empty;  // an empty frame is reported once this packet starts the next one
+      if (have_frame_ && frame_id != frame_id_) {
+        try {
+          done = finish();
+        } catch (const EmptyScan&) {
+          empty = std::current_exception();
+        }
+      }
       if (!have_frame_) begin(frame_id, p);
       decode(p);
+      if (empty) std::rethrow_exception(empty);
       if (done) return done;
     }
     if (have_frame_) {
@@ -239,6 +257,7 @@ class OusterPcapSource : public ScanSource {
   std::vector<form::Pose> poses_;
   std::optional<Frame> first_;
   double first_stamp_ = 0.0;
+  std::exception_ptr first_empty_;
 };
 
 }  // namespace

@@ -107,6 +107,12 @@ OrganizeOptions organize_options(const SourceOptions& options, double default_ra
 
 Frame make_frame(RawCloud cloud, const OrganizeOptions& options, int index) {
   normalize_times(cloud);
+  if (count_usable_points(cloud, options) == 0) {
+    const std::string what = cloud.xyz.empty() ? "no points" : "no usable point (all " + std::to_string(cloud.xyz.size()) +
+                                                                   " are NaN, zero or out of range)";
+    const std::string name = cloud.origin.empty() ? std::string("point cloud") : cloud.origin;
+    throw EmptyScan(name + ": " + what, index, name);
+  }
   Frame frame;
   frame.scan = organize(cloud, options);
   frame.stamp = cloud.stamp;

@@ -7,6 +7,7 @@
 #include <utility>
 #include <vector>
 
+#include "form/error.hpp"
 #include "form/lie.hpp"
 #include "form/scan.hpp"
 #include "form_io/organize.hpp"
@@ -19,6 +20,18 @@ struct Frame {
   double stamp = 0.0;  // sweep start [s]
   int index = 0;       // 0-based scan number in the source
   std::string origin;  // file (and packet/message) it came from
+};
+
+// A sweep that was read fine but holds no usable point (0 points, or all NaN / zero / out of the
+// range limits). The source has already moved past it, so a caller may skip the scan and go on
+// reading (`form run` does, with a warning); what() names the file or message. Every other
+// form::Error from a source (truncated or corrupt data) means the stream cannot go on.
+class EmptyScan : public form::Error {
+ public:
+  EmptyScan(const std::string& what, int index, std::string origin)
+      : form::Error(what), index(index), origin(std::move(origin)) {}
+  int index;           // scan number in the source
+  std::string origin;  // file (and packet/message)
 };
 
 struct SourceOptions {
@@ -57,7 +70,8 @@ std::string detect_format(const std::string& path);
 OrganizeOptions organize_options(const SourceOptions& options, double default_rate = 10.0);
 
 // normalize_times + organize, as a Frame stamped at the sweep start. Readers (including the bag
-// readers) use it to turn each decoded sweep into a Frame.
+// readers) use it to turn each decoded sweep into a Frame. Throws EmptyScan when the sweep has
+// no usable point, form::Error on inconsistent data.
 Frame make_frame(RawCloud cloud, const OrganizeOptions& options, int index);
 
 }  // namespace form::io

@@ -2,6 +2,10 @@
 // each format, bags without PointCloud2. Each must end with exit 1 and one clear
 // `form: error:` line naming the file (never a crash), or with a documented recovery; outputs
 // written before a mid-run error stay valid.
+#include <signal.h>
+
+#include <cstdio>
+
 #include "cli/cli_fixture.hpp"
 #include "io/bag_writers.hpp"
 
@@ -50,7 +54,8 @@ TEST(BadInputs, TruncatedKittiScanMidRunKeepsEarlierPoses) {
   std::ofstream(bad, std::ios::binary | std::ios::trunc) << bytes;
   const CliResult r = run_form("run " + dir.string() + " -o " + (dir / "out").string());
   expect_clear_error(r, "000006.bin");
-  expect_valid_trajectory(dir / "out" / "poses_causal.tum", 6);  // scans 0..5, flushed as they came
+  expect_valid_trajectory(dir / "out" / "poses_causal.tum", 6);  // scans 0..5
+  expect_valid_trajectory(dir / "out" / "poses_smoothed.tum", 6);
 }
 
 TEST(BadInputs, TruncatedPcdMidRunKeepsEarlierPoses) {
@@ -60,6 +65,63 @@ TEST(BadInputs, TruncatedPcdMidRunKeepsEarlierPoses) {
   const CliResult r = run_form("run " + (dir / "scans").string() + " -o " + (dir / "out").string());
   expect_clear_error(r, "000004.pcd");
   expect_valid_trajectory(dir / "out" / "poses_causal.tum", 4);
+}
+
+// A recording whose last file was cut short (the recorder was killed): exit 1 naming the file,
+// and every output holds all the scans before it, the smoothed trajectory and stats included.
+TEST(BadInputs, TruncatedFinalFileKeepsCompleteOutputs) {
+  const fs::path dir = fresh_dir("kitti_trunc_last");
+  const int n = write_kitti_sequence(dir, small_sequence());
+  char name[32];
+  std::snprintf(name, sizeof(name), "%06d.bin", n - 1);
+  truncate_file(dir / "velodyne" / name, 0.5);
+  std::string bytes = slurp(dir / "velodyne" / name);
+  bytes.resize(bytes.size() / 16 * 16 + 7);
+  std::ofstream(dir / "velodyne" / name, std::ios::binary | std::ios::trunc) << bytes;
+  const CliResult r = run_form("run " + dir.string() + " --map -o " + (dir / "out").string());
+  expect_clear_error(r, name);
+  expect_valid_trajectory(dir / "out" / "poses_causal.tum", n - 1);
+  expect_valid_trajectory(dir / "out" / "poses_smoothed.tum", n - 1);
+  EXPECT_EQ(count_lines(dir / "out" / "stats.csv"), n);  // header + one line per scan
+  EXPECT_TRUE(fs::exists(dir / "out" / "map.ply"));
+}
+
+// Ctrl-C (SIGINT) stops after the current scan: exit status 130, the outputs hold the scans
+// done so far and are valid.
+TEST(BadInputs, InterruptedRunExits130WithValidOutputs) {
+  const fs::path dir = fresh_dir("sigint");
+  const int n = write_kitti_sequence(dir / "seq", small_sequence(8.0));
+  const fs::path out = dir / "out";
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    std::freopen((dir / "stdout.txt").c_str(), "w", stdout);
+    std::freopen((dir / "stderr.txt").c_str(), "w", stderr);
+    ::execl(FORM_CLI_PATH, FORM_CLI_PATH, "run", (dir / "seq").c_str(), "-o", out.c_str(), static_cast<char*>(nullptr));
+    std::_Exit(127);
+  }
+  // Wait until a few scans are written, then interrupt.
+  int status = 0;
+  bool exited = false;
+  for (int waited_ms = 0; waited_ms < 120000; waited_ms += 2) {
+    if (::waitpid(pid, &status, WNOHANG) == pid) {
+      exited = true;
+      break;
+    }
+    if (fs::exists(out / "poses_causal.tum") && count_lines(out / "poses_causal.tum") >= 3) break;
+    ::usleep(2000);
+  }
+  ASSERT_FALSE(exited) << "form ended before it could be interrupted: " << slurp(dir / "stderr.txt");
+  ::kill(pid, SIGINT);
+  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(WIFEXITED(status)) << "killed by signal " << WTERMSIG(status);
+  EXPECT_EQ(WEXITSTATUS(status), 130) << slurp(dir / "stderr.txt");
+  EXPECT_NE(slurp(dir / "stdout.txt").find("interrupted"), std::string::npos) << slurp(dir / "stdout.txt");
+  const int done = count_lines(out / "poses_causal.tum");
+  EXPECT_GE(done, 3);
+  EXPECT_LT(done, n);
+  expect_valid_trajectory(out / "poses_causal.tum", done);
+  expect_valid_trajectory(out / "poses_smoothed.tum", done);
 }
 
 TEST(BadInputs, CorruptPcdHeader) {
