@@ -21,5 +21,6 @@ gtest_discover_tests(form_cli_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 
 file(GLOB FORM_RELIABILITY_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/../reliability/*.cpp)
 add_executable(form_reliability_tests ${FORM_RELIABILITY_SOURCES})
 target_include_directories(form_reliability_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
-target_link_libraries(form_reliability_tests PRIVATE form_sim form_core GTest::gtest_main form_warnings)
+target_link_libraries(form_reliability_tests PRIVATE form_sim form_io form_core GTest::gtest_main form_warnings)
+target_compile_definitions(form_reliability_tests PRIVATE FORM_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
 gtest_discover_tests(form_reliability_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LABELS reliability)
