@@ -9,8 +9,11 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 ./scripts/install_deps.sh
 BUILD=${BUILD_DIR:-build-asan}
-# -Wno-stringop-overflow: gcc 12 false positive on std::fill under -fsanitize (tests/io/test_kitti_reader.cpp)
-FLAGS="-O1 -g -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined -Wno-stringop-overflow"
+# gcc 12 false positives inside std headers under -O1 -fsanitize, errors with -Werror:
+# -Wstringop-overflow / -Warray-bounds on vector resize + memset (tests/io/test_kitti_reader.cpp),
+# -Wmaybe-uninitialized in std::regex (tests/eval/test_report_html_svg.cpp).
+FLAGS="-O1 -g -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined"
+FLAGS="$FLAGS -Wno-stringop-overflow -Wno-array-bounds -Wno-maybe-uninitialized"
 cmake -S . -B "$BUILD" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="$FLAGS" \
   -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" \
