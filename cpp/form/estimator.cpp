@@ -322,15 +322,16 @@ struct Estimator::Impl {
     if (config.compute_covariance) update_covariance(last, w, variable);
   }
 
-  // H of the full solve (every factor and the prior), over the variable slots only (with
-  // disable_smoothing: the newest pose, conditional on the fixed others). It is the
+  // H of the full solve (every factor and the prior) over every window pose, including the
+  // oldest one the solver holds for the gauge (the prior carries its uncertainty); with
+  // disable_smoothing only the newest pose, conditional on the fixed others. It is the
   // solver's last linearization, at most one converged step (< 1e-6 relative cost
   // decrease) from the solution: re-linearizing cost 35% of the full solve (measured).
   void update_covariance(const DenseSystem& sys, const Window& w, const std::vector<char>& variable) {
     const auto t0 = Clock::now();
     std::vector<int> slots, ids;
     for (int s = 0; s < w.size(); ++s) {
-      if (variable[static_cast<size_t>(s)] == 0) continue;
+      if (config.disable_smoothing && variable[static_cast<size_t>(s)] == 0) continue;
       slots.push_back(s);
       ids.push_back(w.ids[static_cast<size_t>(s)]);
     }
