@@ -1,0 +1,226 @@
+#pragma once
+// Internal: the estimator's state, shared by estimator.cpp (the per-scan pipeline and the
+// public API) and window_solve.cpp (the ICP loop and the full solve). Not installed.
+#include "form/estimator.hpp"
+
+#include <tbb/task_arena.h>
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <numbers>
+#include <string>
+
+#include "form/covariance.hpp"
+#include "form/deskew.hpp"
+#include "form/error.hpp"
+#include "form/keyscans.hpp"
+#include "form/marginalization.hpp"
+#include "form/matching.hpp"
+#include "form/motion_prior.hpp"
+#include "form/smoother.hpp"
+#include "form/time_budget.hpp"
+#include "form/voxel_map.hpp"
+
+namespace form {
+
+using Clock = std::chrono::steady_clock;
+inline double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
+
+// Floor of the automatic robust scale's spread, in units of sigma (README, "Robust matching").
+// 1 (one sigma) measured best among 0.3, 1 and 3.
+constexpr double kRobustFloor = 1.0;
+
+// A scan in the window: its keypoints in its own frame, and which of them are map points.
+struct WindowScan {
+  int id = 0;
+  double stamp = 0.0;
+  Pose pose = Pose::Identity();
+  Features features;  // what matching and the factors use (deskewed when enabled)
+  Features raw;       // keypoints as measured; kept only when deskewing
+  FeatureTimes times;
+  Vector6d velocity = Vector6d::Zero();  // body velocity over the sweep
+  std::vector<int> planar_in_map;
+  std::vector<int> point_in_map;
+  Matrix6d covariance = Matrix6d::Zero();  // at its own step (compute_covariance)
+  bool deskewed() const { return !times.empty(); }
+};
+
+struct Estimator::Impl {
+  Config config;
+  tbb::task_arena arena;
+  KeyscanManager keyscans;
+  std::vector<WindowScan> scans;   // sorted by id
+  std::vector<PairFactor> factors; // every match factor between window scans
+  LinearTerm prior;                // marginal prior (and the first-pose prior)
+  VoxelMap planar_map, point_map;
+  std::vector<MapEntry> entries;   // scratch for map builds
+  ScanMatches matches;
+  std::vector<SmoothedPose> finished;
+  StampedPose prev1, prev2;
+  int next_id = 0;
+  int rows = 0, cols = 0;
+  Pose current = Pose::Identity();
+  ScanStats stats;
+  TimeBudgetParams budget_params;
+  TimeBudgetState budget;
+  BudgetCaps caps;                   // for the scan being registered
+  Clock::time_point scan_start;
+  double icp_end_ms = 0.0;           // elapsed time in the scan when the ICP loop ended
+  RobustLoss robust;                         // kernel and the scales of the last solve
+  std::vector<double> robust_planar, robust_point;  // scratch for the automatic scale
+  WindowCovariance cov;  // information of the last full solve (compute_covariance)
+
+  explicit Impl(const Config& c)
+      : config(c),
+        arena(c.num_threads > 0 ? c.num_threads : tbb::task_arena::automatic),
+        keyscans(c),
+        planar_map(c.max_dist_matching),
+        point_map(c.max_dist_matching) {
+    budget_params.budget_ms = c.time_budget_ms;
+    robust.kernel = c.robust_kernel;
+    robust.planar_scale = robust.point_scale = fixed_or_floor_scale();
+  }
+
+  bool budget_on() const { return budget_params.budget_ms > 0; }
+
+  // With a budget, N_planar is scaled by the controller's fraction.
+  Config extraction_config() const {
+    Config c = config;
+    c.planar_feats_per_sector = scaled_feature_cap(c.planar_feats_per_sector, caps.feature_fraction);
+    return c;
+  }
+
+  // Budget: no ICP iteration starts that would end past the deadline (judged by the
+  // last iteration's time), once the minimum number has run.
+  bool icp_out_of_time(int done, double last_iteration_ms) const {
+    if (!budget_on() || done < caps.min_icp_iterations) return false;
+    return ms_since(scan_start) + last_iteration_ms > caps.icp_deadline_ms;
+  }
+
+  // Robust matching: a fixed scale, or before any measurement the floor of the automatic one.
+  double fixed_or_floor_scale() const {
+    return config.robust_scale > 0 ? config.robust_scale : robust_tuning_constant(config.robust_kernel) * kRobustFloor;
+  }
+  // The automatic scale from the whitened residuals of `fs` at the window's poses.
+  void update_robust_scale(const Window& w, const std::vector<PairFactor>& fs) {
+    if (!robust.active() || config.robust_scale > 0) return;
+    robust_planar.clear();
+    robust_point.clear();
+    for (const PairFactor& f : fs) {
+      const int q = w.slot(f.query_scan), m = w.slot(f.map_scan);
+      if (q < 0 || m < 0) continue;
+      append_whitened_residuals(f, *w.features[static_cast<size_t>(q)], *w.features[static_cast<size_t>(m)],
+                                w.poses[static_cast<size_t>(q)], w.poses[static_cast<size_t>(m)], config.feature_sigma,
+                                config.point_sigma, robust_planar, robust_point);
+    }
+    robust.planar_scale = automatic_robust_scale(robust.kernel, robust_planar, 1, kRobustFloor);
+    robust.point_scale = automatic_robust_scale(robust.kernel, robust_point, 3, kRobustFloor);
+  }
+
+  double weight() const { return 1.0 / (config.feature_sigma * config.feature_sigma); }
+  double point_weight() const { return 1.0 / (config.point_sigma * config.point_sigma); }
+  Terms make_terms() const {
+    Terms t;
+    t.weight = weight();
+    t.point_weight = point_weight();
+    t.robust = robust;
+    return t;
+  }
+
+  Window view() const {
+    Window w;
+    for (const WindowScan& s : scans) {
+      w.ids.push_back(s.id);
+      w.poses.push_back(s.pose);
+      w.features.push_back(&s.features);
+    }
+    return w;
+  }
+  void store(const Window& w) {
+    for (size_t i = 0; i < scans.size(); ++i) scans[i].pose = w.poses[i];
+  }
+
+  // Repairs the deskew of the two newest window scans with the velocity from their
+  // smoothed poses: towards the next scan's pose when it is in the window, else from the
+  // previous one's. Older scans keep theirs: re-deskewing the whole window every scan
+  // lets poses and points chase each other and drift (measured; see the README).
+  void redeskew_window() {
+    constexpr size_t kRepaired = 2;
+    for (size_t i = scans.size() > kRepaired ? scans.size() - kRepaired : 0; i < scans.size(); ++i) {
+      WindowScan& s = scans[i];
+      if (!s.deskewed()) continue;
+      if (i + 1 < scans.size() && scans[i + 1].id == s.id + 1) {
+        s.velocity = velocity_between(s.pose, s.stamp, scans[i + 1].pose, scans[i + 1].stamp);
+      } else if (i > 0 && scans[i - 1].id == s.id - 1) {
+        s.velocity = velocity_between(scans[i - 1].pose, scans[i - 1].stamp, s.pose, s.stamp);
+      }
+      deskew(s.raw, s.times, s.velocity, s.features);
+    }
+  }
+
+  // The newest scan moves at the velocity of the previous two poses (the constant
+  // velocity model). It is not updated inside the ICP loop: tying it to the pose being
+  // estimated feeds pose errors back into the points. Later scans repair it.
+  void deskew_newest() {
+    WindowScan& s = scans.back();
+    if (!s.deskewed()) return;
+    if (next_id >= 2) s.velocity = velocity_between(prev2.pose, prev2.stamp, prev1.pose, prev1.stamp);
+    deskew(s.raw, s.times, s.velocity, s.features);
+  }
+
+  // Sec. III-C: the map regenerated from the current (smoothed) poses of the window scans.
+  void rebuild_map() {
+    auto fill = [&](bool planar, VoxelMap& map) {
+      entries.clear();
+      for (const WindowScan& s : scans) {
+        const auto& idx = planar ? s.planar_in_map : s.point_in_map;
+        const auto& pts = planar ? s.features.planar_points : s.features.point_points;
+        for (int i : idx) entries.push_back({(s.pose * pts[static_cast<size_t>(i)]).cast<float>(), s.id, i});
+      }
+      map.build(entries);
+    };
+    fill(true, planar_map);
+    fill(false, point_map);
+  }
+
+  void check_input(const Scan& scan, double stamp) const {
+    if (!std::isfinite(stamp)) throw Error("scan stamp is not finite");
+    if (scan.size() <= 0 || scan.points.size() != static_cast<size_t>(scan.size()) ||
+        scan.valid.size() != scan.points.size()) {
+      throw Error("scan grid is inconsistent: " + std::to_string(scan.rows) + " x " + std::to_string(scan.cols) +
+                  " with " + std::to_string(scan.points.size()) + " points (build scans with form::make_scan)");
+    }
+    if (next_id > 0 && (scan.rows != rows || scan.cols != cols)) {
+      throw Error("scan is " + std::to_string(scan.rows) + " x " + std::to_string(scan.cols) +
+                  " but earlier scans were " + std::to_string(rows) + " x " + std::to_string(cols));
+    }
+    if (next_id > 0 && !(stamp > prev1.stamp)) {
+      throw Error("scan stamp " + std::to_string(stamp) + " is not after the previous one (" +
+                  std::to_string(prev1.stamp) + ")");
+    }
+  }
+
+  Pose predict(double stamp) const {
+    if (next_id == 0) return Pose::Identity();
+    if (next_id == 1) return prev1.pose;
+    return predict_constant_velocity(prev2, prev1, stamp);
+  }
+
+  LinearTerm prediction_prior(int k, const Pose& predicted) const;
+  void optimize(int k);  // Sec. III-B, window_solve.cpp
+  void update_covariance(const DenseSystem& sys, const Window& w, const std::vector<char>& variable);
+
+  Matrix6d covariance_of(const WindowScan& s) const {
+    if (!config.compute_covariance) return Matrix6d::Zero();
+    return cov.contains(s.id) ? cov.marginal(s.id) : s.covariance;
+  }
+
+  void insert_into_map(WindowScan& s) const;
+  void manage_window(int k);
+  Pose register_scan(const Scan& scan, double stamp);
+};
+
+}  // namespace form

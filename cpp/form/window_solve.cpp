@@ -1,0 +1,148 @@
+// Sec. III-B: the ICP loop on the semi-linearized window and the full solve, with the
+// newest pose's prediction prior and, when asked, the covariances of the solution.
+#include <array>
+#include <numbers>
+
+#include "form/estimator_impl.hpp"
+
+namespace form {
+namespace {
+
+// How many earlier ICP poses are checked for a cycle (cycles of up to this period).
+constexpr int kCycleMemory = 4;
+bool returns_to(const std::array<Pose, kCycleMemory>& seen, int num_seen, const Pose& pose, double threshold) {
+  for (int i = 0; i < std::min(num_seen, kCycleMemory); ++i) {
+    if (local(seen[static_cast<size_t>(i)], pose).norm() < threshold) return true;
+  }
+  return false;
+}
+}  // namespace
+
+// The newest pose's weak prior on its prediction (Config::prediction_sigma). Only while
+// the scan is registered: it regularizes the ICP step, and later solves keep what the
+// matches could not move.
+LinearTerm Estimator::Impl::prediction_prior(int k, const Pose& predicted) const {
+  LinearTerm t;
+  if (config.prediction_sigma <= 0) return t;
+  const double sr = config.prediction_sigma_deg * std::numbers::pi / 180.0, st = config.prediction_sigma;
+  t.scans = {k};
+  t.lin = {predicted};
+  t.H = Eigen::MatrixXd::Zero(6, 6);
+  t.H.diagonal() << Eigen::Vector3d::Constant(1.0 / (sr * sr)), Eigen::Vector3d::Constant(1.0 / (st * st));
+  t.b = Eigen::VectorXd::Zero(6);
+  return t;
+}
+
+// Sec. III-B: ICP iterations on the semi-linearized window, then the full solve.
+void Estimator::Impl::optimize(int k) {
+  const int kslot = static_cast<int>(scans.size()) - 1;
+  Window w = view();
+  std::vector<char> variable(scans.size(), config.disable_smoothing ? 0 : 1);
+  // The gauge: match factors only fix the poses relative to each other, and the marginal
+  // prior fixes the absolute frame ever more weakly as the run ages (its linearization
+  // point falls behind), so a free window drifts as a whole between scans (measured: the
+  // oldest pose moved 7.6 mm a scan after 300 scans, 0.04 mm after 50). Holding the
+  // oldest pose, which has been smoothed longest, ties the window to the world frame.
+  if (kslot > 0) variable[0] = 0;
+  variable[static_cast<size_t>(kslot)] = 1;
+
+  // Previous matches and the prior do not touch scan k: linearize them once per scan.
+  Terms old_terms = make_terms();
+  for (const PairFactor& f : factors) old_terms.factors.push_back(&f);
+  if (!prior.empty()) old_terms.linear.push_back(&prior);
+  LinearTerm cached;
+  auto t_cache = Clock::now();
+  if (!config.disable_smoothing) {
+    const DenseSystem sys = linearize(w, old_terms);
+    cached.scans = w.ids;
+    cached.lin = w.poses;
+    cached.H = sys.H;
+    cached.b = sys.g;
+  }
+  stats.ms_semilinear += ms_since(t_cache);
+
+  const std::vector<Pose> smoothed = w.poses;
+  const LinearTerm prediction = prediction_prior(k, w.poses[static_cast<size_t>(kslot)]);
+  // Poses the loop has already produced: matching can flip a few correspondences back
+  // and forth, so the pose cycles between nearby values and never settles. Returning to
+  // an earlier pose means the loop has converged as far as matching allows.
+  std::array<Pose, kCycleMemory> seen;
+  int num_seen = 0;
+  for (int it = 0; it < config.max_num_rematches; ++it) {
+    auto t0 = Clock::now();
+    const auto t_iteration = t0;
+    match_scan(scans.back().features, w.poses[static_cast<size_t>(kslot)], k, planar_map, point_map,
+               config.max_dist_matching, matches);
+    stats.ms_match += ms_since(t0);
+    t0 = Clock::now();
+    update_robust_scale(w, matches.factors);
+    Terms terms = make_terms();
+    for (const PairFactor& f : matches.factors) terms.factors.push_back(&f);
+    if (!cached.empty()) terms.linear.push_back(&cached);
+    if (!prediction.empty()) terms.linear.push_back(&prediction);
+    const Pose before = w.poses[static_cast<size_t>(kslot)];
+    // Each iteration starts from the smoothed poses of the last full solve (paper: not
+    // from the previous semi-linearized result), keeping only the new pose.
+    w.poses = smoothed;
+    w.poses[static_cast<size_t>(kslot)] = before;
+    stats.semilinear_lm_iterations += solve(w, terms, variable, config.max_lm_iterations).iterations;
+    const Pose after = w.poses[static_cast<size_t>(kslot)];
+    w.poses = smoothed;
+    w.poses[static_cast<size_t>(kslot)] = after;
+    stats.ms_semilinear += ms_since(t0);
+    stats.icp_iterations = it + 1;
+    if (local(before, after).norm() < config.new_pose_threshold) break;
+    if (returns_to(seen, num_seen, after, config.new_pose_threshold)) {
+      stats.icp_cycles = 1;
+      break;
+    }
+    seen[static_cast<size_t>(num_seen % kCycleMemory)] = before;
+    ++num_seen;
+    if (it + 1 < config.max_num_rematches && icp_out_of_time(it + 1, ms_since(t_iteration))) {
+      stats.icp_budget_stop = true;
+      break;
+    }
+  }
+  icp_end_ms = ms_since(scan_start);
+
+  // Full nonlinear solve with every factor relinearized.
+  const auto t0 = Clock::now();
+  // Filtering ablation: the other poses are fixed, so their factors are constant.
+  Terms all = config.disable_smoothing ? make_terms() : old_terms;
+  all.robust = robust;  // the scale from the newest matches, for every factor
+  for (const PairFactor& f : matches.factors) all.factors.push_back(&f);
+  if (!prediction.empty()) all.linear.push_back(&prediction);
+  const int lm_cap = caps.max_full_lm_iterations > 0 ? std::min(caps.max_full_lm_iterations, config.max_lm_iterations)
+                                                    : config.max_lm_iterations;
+  stats.lm_budget_cap = lm_cap < config.max_lm_iterations;
+  DenseSystem last;
+  stats.full_lm_iterations =
+      solve(w, all, variable, lm_cap, config.compute_covariance ? &last : nullptr).iterations;
+  store(w);
+  stats.ms_full += ms_since(t0);
+  if (config.compute_covariance) update_covariance(last, w, variable);
+}
+
+// H of the full solve (every factor and the prior) over every window pose, including the
+// oldest one the solver holds for the gauge (the prior carries its uncertainty); with
+// disable_smoothing only the newest pose, conditional on the fixed others. It is the
+// solver's last linearization, at most one converged step (< 1e-6 relative cost
+// decrease) from the solution: re-linearizing cost 35% of the full solve (measured).
+void Estimator::Impl::update_covariance(const DenseSystem& sys, const Window& w, const std::vector<char>& variable) {
+  const auto t0 = Clock::now();
+  std::vector<int> slots, ids;
+  for (int s = 0; s < w.size(); ++s) {
+    if (config.disable_smoothing && variable[static_cast<size_t>(s)] == 0) continue;
+    slots.push_back(s);
+    ids.push_back(w.ids[static_cast<size_t>(s)]);
+  }
+  Eigen::MatrixXd H(6 * slots.size(), 6 * slots.size());
+  for (size_t i = 0; i < slots.size(); ++i)
+    for (size_t j = 0; j < slots.size(); ++j)
+      H.block<6, 6>(6 * static_cast<int>(i), 6 * static_cast<int>(j)) = sys.H.block<6, 6>(6 * slots[i], 6 * slots[j]);
+  cov = WindowCovariance(H, std::move(ids), config.covariance_scale);
+  scans.back().covariance = cov.marginal(scans.back().id);
+  stats.ms_covariance = ms_since(t0);
+}
+
+}  // namespace form
