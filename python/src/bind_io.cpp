@@ -84,9 +84,18 @@ void bind_source(pyb::module_& m) {
   pyb::class_<Source>(m, "ScanSource", "Iterator over the scans of a recording (see form.open_source).")
       .def("__iter__", [](pyb::object self) { return self; })
       .def("__next__", [](Source& s) {
-        std::optional<io::Frame> f = s.source->next();
-        if (!f) throw pyb::stop_iteration();
-        return std::move(*f);
+        // A readable scan without any usable point is skipped with a warning, as `form run`
+        // does; unreadable data still raises form.Error.
+        while (true) {
+          try {
+            std::optional<io::Frame> f = s.source->next();
+            if (!f) throw pyb::stop_iteration();
+            return std::move(*f);
+          } catch (const io::EmptyScan& e) {
+            const std::string msg = "scan " + std::to_string(e.index) + " skipped: " + e.what();
+            if (PyErr_WarnEx(PyExc_UserWarning, msg.c_str(), 1) != 0) throw pyb::error_already_set();
+          }
+        }
       })
       .def_property_readonly("description", [](const Source& s) { return s.source->description(); })
       .def_property_readonly("size_hint", [](const Source& s) { return s.source->size_hint(); },

@@ -2,6 +2,7 @@
 folder, `form run -j 1` estimates it, and the Python Estimator (num_threads=1) on the scans
 read back through form.read_scans must give the same trajectories."""
 import os
+import shutil
 import subprocess
 from pathlib import Path
 
@@ -49,3 +50,14 @@ def test_reader_frames_and_ground_truth(cli_run, sim):
     assert form.detect_format(data) == "kitti"
     rest = list(src)
     assert len(rest) == 29 and rest[-1].index == 29
+
+
+def test_empty_scan_file_is_skipped_with_a_warning(cli_run, tmp_path):
+    data, _ = cli_run
+    copy = tmp_path / "seq"
+    shutil.copytree(data, copy)
+    empty = sorted((copy / "velodyne").glob("*.bin"))[5]
+    empty.write_bytes(b"")
+    with pytest.warns(UserWarning, match=empty.name):
+        frames = list(form.open_source(copy))
+    assert len(frames) == 29 and 5 not in [f.index for f in frames]
