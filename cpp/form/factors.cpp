@@ -4,14 +4,20 @@
 
 namespace form {
 
-PairLinearization linearize_pair(std::span<const Match> planar, std::span<const Match> point,
-                                 const Features& query, const Features& map, const Pose& Xq, const Pose& Xm,
-                                 double planar_weight, double point_weight) {
+namespace {
+
+// One accumulation for the plain and the robust linearization. Residual rows are stacked
+// in a fixed-size block and folded into H with one matrix product per block: far faster
+// than a rank-1 update per residual, and allocation-free. Robust: the rows of J and r are
+// scaled by sqrt(rho'(s)) before the fold, so H = sum w rho' J^T J and g = sum w rho' J^T r,
+// and the cost is summed from rho directly. Plain: the scale is exactly 1 and the cost is
+// folded per block, as before the kernels existed (bit-identical results).
+template <bool kRobust>
+PairLinearization accumulate_pair(std::span<const Match> planar, std::span<const Match> point, const Features& query,
+                                  const Features& map, const Pose& Xq, const Pose& Xm, double planar_weight,
+                                  double point_weight, const RobustLoss& loss) {
   PairLinearization out;
   double weight = planar_weight;
-  // Residual rows are stacked in a fixed-size block and folded into H with one
-  // matrix product per block: far faster than a rank-1 update per residual, and
-  // allocation-free.
   constexpr int kRows = 96;
   Eigen::Matrix<double, kRows, 12> J;
   Eigen::Matrix<double, kRows, 1> r;
@@ -22,14 +28,25 @@ PairLinearization linearize_pair(std::span<const Match> planar, std::span<const 
     const auto rb = r.head(rows);
     out.H.selfadjointView<Eigen::Upper>().rankUpdate(Jb.transpose(), weight);
     out.g.noalias() += weight * Jb.transpose() * rb;
-    out.cost += 0.5 * weight * rb.squaredNorm();
+    if constexpr (!kRobust) out.cost += 0.5 * weight * rb.squaredNorm();
     rows = 0;
+  };
+  // sqrt of the IRLS weight of a residual with squared whitened norm s (and its cost).
+  auto row_scale = [&](double s, double scale) {
+    if constexpr (!kRobust) {
+      return 1.0;
+    } else {
+      out.cost += 0.5 * robust_rho(loss.kernel, s, scale);
+      return std::sqrt(robust_weight(loss.kernel, s, scale));
+    }
   };
   Row6 Jq, Jm;
   for (const Match& m : planar) {
-    r[rows] = planar_residual(Xq, Xm, query.planar_points[m.query], map.planar_points[m.map],
-                              map.planar_normals[m.map], &Jq, &Jm);
-    J.row(rows) << Jq, Jm;
+    const double res = planar_residual(Xq, Xm, query.planar_points[m.query], map.planar_points[m.map],
+                                       map.planar_normals[m.map], &Jq, &Jm);
+    const double sw = row_scale(planar_weight * res * res, loss.planar_scale);
+    r[rows] = sw * res;
+    J.row(rows) << sw * Jq, sw * Jm;
     if (++rows == kRows) fold();
   }
   fold();
@@ -37,14 +54,25 @@ PairLinearization linearize_pair(std::span<const Match> planar, std::span<const 
   Matrix36 Jq3, Jm3;
   for (const Match& m : point) {
     if (rows + 3 > kRows) fold();
-    r.segment<3>(rows) = point_residual(Xq, Xm, query.point_points[m.query], map.point_points[m.map], &Jq3, &Jm3);
-    J.block<3, 6>(rows, 0) = Jq3;
-    J.block<3, 6>(rows, 6) = Jm3;
+    const Eigen::Vector3d res =
+        point_residual(Xq, Xm, query.point_points[m.query], map.point_points[m.map], &Jq3, &Jm3);
+    const double sw = row_scale(point_weight * res.squaredNorm(), loss.point_scale);
+    r.segment<3>(rows) = sw * res;
+    J.block<3, 6>(rows, 0) = sw * Jq3;
+    J.block<3, 6>(rows, 6) = sw * Jm3;
     rows += 3;
   }
   fold();
   out.H.triangularView<Eigen::StrictlyLower>() = out.H.transpose();
   return out;
+}
+
+}  // namespace
+
+PairLinearization linearize_pair(std::span<const Match> planar, std::span<const Match> point,
+                                 const Features& query, const Features& map, const Pose& Xq, const Pose& Xm,
+                                 double planar_weight, double point_weight) {
+  return accumulate_pair<false>(planar, point, query, map, Xq, Xm, planar_weight, point_weight, RobustLoss{});
 }
 
 double pair_cost(std::span<const Match> planar, std::span<const Match> point, const Features& query,
@@ -61,60 +89,12 @@ double pair_cost(std::span<const Match> planar, std::span<const Match> point, co
   return cost;
 }
 
-}  // namespace form
-
-namespace form {
-
-// Robust variants. Kept apart from the plain functions so the default (no kernel) path
-// is untouched. The rows of J and r are scaled by sqrt(rho'(s)) before the fold, so
-// H = sum w rho' J^T J and g = sum w rho' J^T r; the cost is summed from rho directly.
+// Robust variants: without an active kernel they are the plain functions.
 PairLinearization linearize_pair(std::span<const Match> planar, std::span<const Match> point,
                                  const Features& query, const Features& map, const Pose& Xq, const Pose& Xm,
                                  double planar_weight, double point_weight, const RobustLoss& loss) {
   if (!loss.active()) return linearize_pair(planar, point, query, map, Xq, Xm, planar_weight, point_weight);
-  PairLinearization out;
-  double weight = planar_weight;
-  constexpr int kRows = 96;
-  Eigen::Matrix<double, kRows, 12> J;
-  Eigen::Matrix<double, kRows, 1> r;
-  int rows = 0;
-  auto fold = [&] {
-    if (rows == 0) return;
-    const auto Jb = J.topRows(rows);
-    const auto rb = r.head(rows);
-    out.H.selfadjointView<Eigen::Upper>().rankUpdate(Jb.transpose(), weight);
-    out.g.noalias() += weight * Jb.transpose() * rb;
-    rows = 0;
-  };
-  Row6 Jq, Jm;
-  for (const Match& m : planar) {
-    const double res = planar_residual(Xq, Xm, query.planar_points[m.query], map.planar_points[m.map],
-                                       map.planar_normals[m.map], &Jq, &Jm);
-    const double s = planar_weight * res * res;
-    out.cost += 0.5 * robust_rho(loss.kernel, s, loss.planar_scale);
-    const double sw = std::sqrt(robust_weight(loss.kernel, s, loss.planar_scale));
-    r[rows] = sw * res;
-    J.row(rows) << sw * Jq, sw * Jm;
-    if (++rows == kRows) fold();
-  }
-  fold();
-  weight = point_weight;
-  Matrix36 Jq3, Jm3;
-  for (const Match& m : point) {
-    if (rows + 3 > kRows) fold();
-    const Eigen::Vector3d res =
-        point_residual(Xq, Xm, query.point_points[m.query], map.point_points[m.map], &Jq3, &Jm3);
-    const double s = point_weight * res.squaredNorm();
-    out.cost += 0.5 * robust_rho(loss.kernel, s, loss.point_scale);
-    const double sw = std::sqrt(robust_weight(loss.kernel, s, loss.point_scale));
-    r.segment<3>(rows) = sw * res;
-    J.block<3, 6>(rows, 0) = sw * Jq3;
-    J.block<3, 6>(rows, 6) = sw * Jm3;
-    rows += 3;
-  }
-  fold();
-  out.H.triangularView<Eigen::StrictlyLower>() = out.H.transpose();
-  return out;
+  return accumulate_pair<true>(planar, point, query, map, Xq, Xm, planar_weight, point_weight, loss);
 }
 
 double pair_cost(std::span<const Match> planar, std::span<const Match> point, const Features& query,
