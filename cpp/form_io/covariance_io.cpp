@@ -9,12 +9,6 @@
 namespace form::io {
 namespace {
 
-std::string shortest(double value) {
-  char buffer[64];
-  const auto result = std::to_chars(buffer, buffer + sizeof(buffer), value);
-  return std::string(buffer, result.ptr);
-}
-
 std::string header() {
   std::string h = "stamp";
   for (int r = 0; r < 6; ++r)
@@ -38,7 +32,7 @@ void CovarianceWriter::write(double stamp, const Matrix6d& P) {
   for (int r = 0; r < 6; ++r)
     for (int c = r; c < 6; ++c) {
       line += ',';
-      line += shortest(P(r, c));
+      line += format_shortest(P(r, c));
     }
   file_ << line << '\n' << std::flush;
   if (!file_) throw Error(path_ + ": write failed");

@@ -7,19 +7,11 @@
 #include <filesystem>
 
 #include "form/error.hpp"
+#include "form_io/trajectory_io.hpp"
 
 namespace form::io {
-namespace {
 
 static_assert(std::endian::native == std::endian::little, "KITTI .bin files are little-endian");
-
-std::string shortest(double v) {
-  std::array<char, 32> buf{};
-  const auto result = std::to_chars(buf.data(), buf.data() + buf.size(), v);
-  return std::string(buf.data(), result.ptr);
-}
-
-}  // namespace
 
 void write_kitti_bin(const std::string& path, const form::Scan& scan, const std::vector<float>& intensity) {
   if (!intensity.empty() && intensity.size() != static_cast<size_t>(scan.size()))
@@ -43,7 +35,7 @@ std::string format_kitti_pose(const form::Pose& pose) {
   for (int r = 0; r < 3; ++r) {
     for (int c = 0; c < 4; ++c) {
       if (!line.empty()) line += ' ';
-      line += shortest(pose.matrix()(r, c));
+      line += format_shortest(pose.matrix()(r, c));
     }
   }
   return line;
@@ -69,7 +61,7 @@ std::string KittiSequenceWriter::bin_path(int index) const {
 
 void KittiSequenceWriter::write(const form::Scan& scan, double stamp, const form::Pose& pose) {
   write_kitti_bin(bin_path(count_), scan);
-  times_ << shortest(stamp) << '\n' << std::flush;
+  times_ << format_shortest(stamp) << '\n' << std::flush;
   poses_ << format_kitti_pose(pose) << '\n' << std::flush;
   if (!times_ || !poses_) throw form::Error(dir_ + ": writing times.txt / poses.txt failed");
   ++count_;

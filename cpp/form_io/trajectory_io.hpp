@@ -91,5 +91,7 @@ void rewrite_csv_metadata(const std::string& path, const std::vector<std::string
 // Stamp text helpers used by the readers/writers: "sec.nnnnnnnnn" (9 digits).
 double parse_stamp(std::string_view text);  // throws form::Error on bad text
 std::string format_stamp(double stamp);
+// Shortest text that reads back as the same double (exact round trip).
+std::string format_shortest(double value);
 
 }  // namespace form::io

@@ -15,13 +15,6 @@
 namespace form::io {
 namespace {
 
-// Shortest text that reads back as the same double (exact round trip).
-std::string shortest(double value) {
-  char buffer[64];
-  const auto result = std::to_chars(buffer, buffer + sizeof(buffer), value);
-  return std::string(buffer, result.ptr);
-}
-
 std::string fixed(double value, int digits) {
   char buffer[512];
   const auto result = std::to_chars(buffer, buffer + sizeof(buffer), value, std::chars_format::fixed, digits);
@@ -43,7 +36,7 @@ std::string tum_fields(const StampedPose& p, char separator) {
   std::string line = format_stamp(p.stamp);
   for (double v : values) {
     line += separator;
-    line += shortest(v);
+    line += format_shortest(v);
   }
   return line;
 }
@@ -55,7 +48,7 @@ std::string kitti_fields(const StampedPose& p) {
   for (int r = 0; r < 3; ++r) {
     for (int c = 0; c < 4; ++c) {
       if (!line.empty()) line += ' ';
-      line += shortest(c < 3 ? R(r, c) : t(r));
+      line += format_shortest(c < 3 ? R(r, c) : t(r));
     }
   }
   return line;
@@ -89,7 +82,7 @@ std::string yaml_string(const std::string& s) {
 
 std::string yaml_float(double value) {
   if (value < 0.0) return "null";
-  std::string s = shortest(value);
+  std::string s = format_shortest(value);
   if (s.find('.') == std::string::npos) {
     const auto e = s.find('e');
     s.insert(e == std::string::npos ? s.size() : e, ".0");
@@ -98,6 +91,12 @@ std::string yaml_float(double value) {
 }
 
 }  // namespace
+
+std::string format_shortest(double value) {
+  char buffer[64];
+  const auto result = std::to_chars(buffer, buffer + sizeof(buffer), value);
+  return std::string(buffer, result.ptr);
+}
 
 std::string format_stamp(double stamp) {
   if (!std::isfinite(stamp)) throw form::Error("cannot write a non-finite stamp");
