@@ -56,10 +56,14 @@ struct Config {
   // information matrix at the solution (README, "Covariances"). Off by default: it costs
   // a factorization and solves per scan (about 1% of the time per scan, measured).
   bool compute_covariance = false;
-  // Multiplies every covariance: the information matrix treats thousands of residuals
-  // as independent and ignores motion-distortion errors, so it is overconfident. 60 is
-  // the geometric mean over 8 simulated sequences of (mean NEES / 6); README, "Covariances".
-  double covariance_scale = 60.0;
+  // Covariances calibrated from the run itself: the match information rescaled by the
+  // measured spread of the residuals (variance of unit weight), plus the uncertainty of
+  // motion distortion, which all residuals of a scan share (distortion_covariance.hpp).
+  // false: the information alone at feature_sigma, overconfident by 1.4x (car) to 540x
+  // (ATV) on distorted sweeps (measured; README, "Covariances").
+  bool calibrated_covariance = true;
+  // Multiplies every covariance (a user-side correction; 1 = as modelled).
+  double covariance_scale = 1.0;
 
   // --- Robust matching (beyond the paper) ---
   // Kernel on every match residual, in the ICP solves and the full solve (robust_kernel.hpp).

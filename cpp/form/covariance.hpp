@@ -2,7 +2,11 @@
 // Marginal pose covariances from the dense Gauss-Newton information matrix of the window
 // at the solution (beyond the paper). The covariance of slot k is the 6x6 block of H^{-1},
 // found by solving H x = e_j for the 6 unit columns of that block with one Cholesky
-// factorization (H is never inverted).
+// factorization (H is never inverted). With the motion-distortion model
+// (distortion_covariance.hpp) each scan's pose also carries an offset b_k ~ N(0, D_k)
+// that every one of its residuals shares and the estimator does not know; the error
+// covariance is then the consider covariance H^-1 + H^-1 F D F H^-1, F the information of
+// the match factors alone (H minus the priors).
 //
 // Frame and order: a covariance P of pose X (sensor-to-world) is that of the right
 // increment d = [omega; v] of lie.hpp, X_true = retract(X, d): omega [rad] rotates about the
@@ -24,6 +28,10 @@ class WindowCovariance {
   // constraints gets a tiny floor (as in marginalization), i.e. a huge covariance.
   // Every covariance returned is multiplied by `scale` (Config::covariance_scale).
   WindowCovariance(const Eigen::MatrixXd& H, std::vector<int> ids, double scale = 1.0);
+  // With the consider term: F the match-factor information (same layout as H), D one 6x6
+  // block per pose.
+  WindowCovariance(const Eigen::MatrixXd& H, const Eigen::MatrixXd& F, std::vector<Matrix6d> D, std::vector<int> ids,
+                   double scale = 1.0);
 
   bool empty() const { return ids_.empty(); }
   bool contains(int scan) const { return slot(scan) >= 0; }
@@ -37,7 +45,41 @@ class WindowCovariance {
   std::vector<int> ids_;
   double scale_ = 1.0;
   Eigen::LLT<Eigen::MatrixXd> llt_;
+  Eigen::MatrixXd F_;         // empty without the consider term
+  std::vector<Matrix6d> D_;
 };
+
+// Covariances of a window solved with its oldest pose held (the gauge, window_solve.cpp):
+// the others' covariance given the held pose (a WindowCovariance over them) plus the held
+// pose's own covariance carried rigidly to each of them. The held pose's covariance is the
+// one it had before it became the oldest, so the absolute uncertainty accumulates along
+// the run like the composition of its relative steps. Without a held pose (the first
+// scan, the filtering ablation) it is the WindowCovariance itself.
+class AnchoredCovariance {
+ public:
+  AnchoredCovariance() = default;
+  explicit AnchoredCovariance(WindowCovariance free) : conditional_(std::move(free)) {}
+  // `conditional` covers every window scan but the held one (id `held`, pose X0, covariance
+  // P0); `poses` are those of `ids`, every window scan, the held one included.
+  AnchoredCovariance(WindowCovariance conditional, int held, const Pose& X0, const Matrix6d& P0, std::vector<int> ids,
+                     std::vector<Pose> poses);
+  bool empty() const { return conditional_.empty() && held_ < 0; }
+  bool contains(int scan) const { return scan == held_ || conditional_.contains(scan); }
+  Matrix6d marginal(int scan) const { return joint({scan}); }
+  Eigen::MatrixXd joint(const std::vector<int>& scans) const;
+
+ private:
+  WindowCovariance conditional_;
+  int held_ = -1;
+  Pose X0_ = Pose::Identity();
+  Matrix6d P0_ = Matrix6d::Zero();
+  std::vector<int> ids_;
+  std::vector<Pose> poses_;
+};
+
+// d(increment of X0 * rel) / d(increment of X0), rel fixed: how an error of a pose moves a
+// pose rigidly attached to it (same increment convention).
+Matrix6d carry_jacobian(const Pose& rel);
 
 // P expressed as [world rotation error; world position error]: both halves rotated by R.
 inline Matrix6d covariance_in_world(const Pose& X, const Matrix6d& P) {

@@ -93,7 +93,7 @@ Pose Estimator::Impl::register_scan(const Scan& scan, double stamp) {
     if (config.compute_covariance) {
       Terms t = make_terms();
       t.linear.push_back(&prior);
-      update_covariance(linearize(view(), t), view(), {1});
+      update_covariance(linearize(view(), t), view(), {1}, t.linear);
     }
   } else {
     optimize(k);

@@ -44,7 +44,7 @@ struct WindowScan {
   Vector6d velocity = Vector6d::Zero();  // body velocity over the sweep
   std::vector<int> planar_in_map;
   std::vector<int> point_in_map;
-  Matrix6d covariance = Matrix6d::Zero();  // at its own step (compute_covariance)
+  Matrix6d covariance = Matrix6d::Zero();  // at the last full solve it was free in (compute_covariance)
   bool deskewed() const { return !times.empty(); }
 };
 
@@ -71,7 +71,7 @@ struct Estimator::Impl {
   double icp_end_ms = 0.0;           // elapsed time in the scan when the ICP loop ended
   RobustLoss robust;                         // kernel and the scales of the last solve
   std::vector<double> robust_planar, robust_point;  // scratch for the automatic scale
-  WindowCovariance cov;  // information of the last full solve (compute_covariance)
+  AnchoredCovariance cov;  // of the last full solve's window (compute_covariance)
 
   explicit Impl(const Config& c)
       : config(c),
@@ -211,11 +211,12 @@ struct Estimator::Impl {
 
   LinearTerm prediction_prior(int k, const Pose& predicted) const;
   void optimize(int k);  // Sec. III-B, window_solve.cpp
-  void update_covariance(const DenseSystem& sys, const Window& w, const std::vector<char>& variable);
+  void update_covariance(const DenseSystem& sys, const Window& w, const std::vector<char>& variable,
+                         const std::vector<const LinearTerm*>& priors);
 
   Matrix6d covariance_of(const WindowScan& s) const {
     if (!config.compute_covariance) return Matrix6d::Zero();
-    return cov.contains(s.id) ? cov.marginal(s.id) : s.covariance;
+    return s.covariance;  // set by every full solve while the scan is free
   }
 
   void insert_into_map(WindowScan& s) const;

@@ -155,6 +155,7 @@ StreetRun run_street(const Config& c, int n) {
 TEST(Covariance, EstimatorCovariancesArePositiveAndGrowWithSigma) {
   Config c;
   c.compute_covariance = true;
+  c.calibrated_covariance = false;  // the information part, which scales with the sigmas
   c.num_threads = 1;
   const StreetRun a = run_street(c, 15);
   // The first pose carries only its prior.

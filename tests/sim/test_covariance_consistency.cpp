@@ -95,34 +95,47 @@ sim::SimOptions scene(const char* sc, const char* sensor, const char* motion, do
   return o;
 }
 
-// Urban drive, VLP-16, 6 s. A consistent estimate has rel1 NEES ~ chi-square(6): over ~60
-// scans the mean would lie in 6 +- 1.4 (3 sigma of the mean, sqrt(12 / 60)) were the scans
-// independent. They are not, and the information is only as right as the nominal sigmas:
-// the measured raw mean here is 1.5 (4.7 before the oldest window pose was held; 8.2 over
-// 10 s), while the handheld and ATV scenes are 20x-500x the dof (README table). The test
-// allows a factor 5 around 6 for the raw covariance on this, the gentlest scene, and checks
-// that the default inflation (60) keeps the scaled mean inside the range measured over
-// the scenes (6 / 500 to 6 * 20).
-TEST(CovarianceConsistency, UrbanDriveNeesWithinBand) {
-  Config raw;
-  raw.compute_covariance = true;
-  raw.covariance_scale = 1.0;
-  const sim::SimOptions o = scene("urban", "vlp16", "car", 6.0, 1);
-  const Nees n = measure(o, raw);
-  print("urban/vlp16/car/6s raw", n);
-  ASSERT_GT(n.rel1.v.size(), 50u);
-  EXPECT_GT(n.rel1.mean(), 6.0 / 5);
-  EXPECT_LT(n.rel1.mean(), 6.0 * 5);
-  const double scaled = n.rel1.mean() / Config().covariance_scale;  // NEES is inverse in the scale
-  EXPECT_GT(scaled, 6.0 / 500);
-  EXPECT_LT(scaled, 6.0 * 20);
+// Consistency on three motions. A consistent estimate has relative-pose NEES ~
+// chi-square(6), mean 6; over ~50 correlated scans the test allows a factor 3 each way
+// (measured, 10 s, seed 1, four scenes: rel1 mean 5.3-8.1, rel5 7.4-18; 5 s here: rel1
+// 3.9-9.2, rel5 7.8-12.2; README). The information alone (calibrated_covariance off) is
+// 50x-600x overconfident on the handheld and ATV motion.
+struct Case {
+  const char *scene, *sensor, *motion;
+};
+class Consistency : public ::testing::TestWithParam<Case> {};
+
+TEST_P(Consistency, RelativePoseNeesHasTheChiSquareMean) {
+  const Case& k = GetParam();
+  Config c;
+  c.compute_covariance = true;
+  const sim::SimOptions o = scene(k.scene, k.sensor, k.motion, 5.0, 1);
+  const Nees n = measure(o, c);
+  print(std::string(k.scene) + "/" + k.sensor + "/" + k.motion + "/5s", n);
+  ASSERT_GT(n.rel1.v.size(), 45u);
+  EXPECT_GT(n.rel1.mean(), 6.0 / 3);
+  EXPECT_LT(n.rel1.mean(), 6.0 * 3);
+  EXPECT_GT(n.rel5.mean(), 6.0 / 3);
+  EXPECT_LT(n.rel5.mean(), 6.0 * 3);
+  if (std::string(k.motion) != "car") {
+    Config raw = c;
+    raw.calibrated_covariance = false;
+    const Nees r = measure(o, raw);
+    print(std::string(k.scene) + "/" + k.sensor + "/" + k.motion + "/5s information only", r);
+    EXPECT_GT(r.rel1.mean(), 6.0 * 5);
+  }
 }
+
+INSTANTIATE_TEST_SUITE_P(Motions, Consistency,
+                         ::testing::Values(Case{"urban", "vlp16", "car"}, Case{"campus", "os1-64", "handheld"},
+                                           Case{"forest", "hdl64", "atv"}),
+                         [](const auto& info) { return std::string(info.param.motion); });
 
 // The measurement behind the README table (slow: run with --gtest_also_run_disabled_tests).
 TEST(CovarianceConsistency, DISABLED_Table) {
   Config c;
   c.compute_covariance = true;
-  c.covariance_scale = 1.0;  // raw
+  c.calibrated_covariance = std::getenv("FORM_NEES_RAW") == nullptr;  // FORM_NEES_RAW: the information alone
   const double d = std::getenv("FORM_NEES_DURATION") ? std::atof(std::getenv("FORM_NEES_DURATION")) : 10.0;
   const int seeds = std::getenv("FORM_NEES_SEEDS") ? std::atoi(std::getenv("FORM_NEES_SEEDS")) : 2;
   for (unsigned seed = 1; seed <= static_cast<unsigned>(seeds); ++seed) {
