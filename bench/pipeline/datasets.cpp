@@ -5,6 +5,7 @@
 
 #include <filesystem>
 #include <sstream>
+#include <type_traits>
 
 #include "form/error.hpp"
 #include "form_io/scan_source.hpp"
@@ -35,7 +36,10 @@ sim::SimOptions sim_options(const DatasetSpec& spec) {
   o.motion = spec.motion;
   o.duration = spec.duration_s;
   o.cols = spec.cols;
-  o.seed = 1;
+  o.seed = spec.seed;
+  o.distortion = spec.distortion;
+  o.moving_objects = spec.moving_objects;
+  o.outlier_rate = spec.outlier_rate;
   return o;
 }
 
@@ -45,8 +49,10 @@ class SimFeed : public Feed {
     n_ = sim_.num_scans();
     if (max_scans > 0 && max_scans < n_) n_ = max_scans;
     const sim::SensorModel& m = sim_.sensor();
-    description_ = fmt::format("simulated {}/{}/{}, {}x{}, {} scans", spec.scene, m.name, spec.motion, m.rows,
-                               m.cols, n_);
+    description_ = fmt::format("simulated {}/{}/{}, {}x{}, {} scans, seed {}{}", spec.scene, m.name, spec.motion,
+                               m.rows, m.cols, n_, spec.seed, spec.distortion ? "" : ", no distortion");
+    if (spec.moving_objects > 0) description_ += fmt::format(", {} moving objects", spec.moving_objects);
+    if (spec.outlier_rate >= 0.0) description_ += fmt::format(", outlier rate {}", spec.outlier_rate);
   }
   std::optional<BenchScan> next() override {
     if (next_ >= n_) return std::nullopt;
@@ -120,26 +126,108 @@ std::vector<DatasetSpec> known_datasets() {
   return out;
 }
 
-std::vector<DatasetSpec> parse_datasets(const std::string& list) {
-  const std::vector<DatasetSpec> known = known_datasets();
-  if (list == "all") return known;
-  std::vector<DatasetSpec> out;
-  std::stringstream ss(list);
-  std::string name;
-  while (std::getline(ss, name, ',')) {
-    if (name.empty()) continue;
+namespace {
+
+std::vector<std::string> split(const std::string& s, char sep) {
+  std::vector<std::string> out;
+  std::stringstream ss(s);
+  std::string item;
+  while (std::getline(ss, item, sep)) out.push_back(item);
+  if (!s.empty() && s.back() == sep) out.emplace_back();
+  return out;
+}
+
+template <class T>
+T number_option(const std::string& dataset, const std::string& option, const std::string& text) {
+  size_t used = 0;
+  T v{};
+  try {
+    if constexpr (std::is_floating_point_v<T>) {
+      v = static_cast<T>(std::stod(text, &used));
+    } else {
+      if (!text.empty() && text[0] == '-') throw std::invalid_argument("negative");
+      v = static_cast<T>(std::stoull(text, &used));
+    }
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used == 0 || used != text.size())
+    throw form::Error("dataset '" + dataset + "': option '" + option + "' needs a number, got '" + text + "'");
+  return v;
+}
+
+// Applies one ":OPTION" of a simulated spec.
+void apply_option(DatasetSpec& d, const std::string& dataset, const std::string& option) {
+  const size_t eq = option.find('=');
+  const std::string key = option.substr(0, eq);
+  const std::string value = eq == std::string::npos ? "" : option.substr(eq + 1);
+  if (eq == std::string::npos && option.size() > 1 && option.back() == 's') {
+    d.duration_s = number_option<double>(dataset, option, option.substr(0, option.size() - 1));
+  } else if (option == "nodistortion") {
+    d.distortion = false;
+  } else if (key == "objects" && eq != std::string::npos) {
+    d.moving_objects = number_option<int>(dataset, option, value);
+  } else if (key == "outliers" && eq != std::string::npos) {
+    d.outlier_rate = number_option<double>(dataset, option, value);
+  } else if (key == "seed" && eq != std::string::npos) {
+    d.seed = number_option<std::uint64_t>(dataset, option, value);
+  } else if (key == "cols" && eq != std::string::npos) {
+    d.cols = number_option<int>(dataset, option, value);
+  } else {
+    throw form::Error("dataset '" + dataset + "': unknown option '" + option +
+                      "' (options: <seconds>s, nodistortion, objects=N, outliers=P, seed=N, cols=N)");
+  }
+}
+
+}  // namespace
+
+DatasetSpec parse_dataset(const std::string& name) {
+  const bool spec = name.rfind("sim:", 0) == 0;
+  std::vector<std::string> parts = split(spec ? name.substr(4) : name, ':');
+  if (parts.empty() || parts[0].empty()) throw form::Error("dataset '" + name + "': no scene/sensor/motion");
+  DatasetSpec d;
+  if (spec) {
+    const std::vector<std::string> ssm = split(parts[0], '/');
+    if (ssm.size() != 3 || ssm[0].empty() || ssm[1].empty() || ssm[2].empty())
+      throw form::Error("dataset '" + name + "': expected sim:SCENE/SENSOR/MOTION[:option...], e.g. sim:urban/vlp16/car:10s");
+    d = sim(name, ssm[0], ssm[1], ssm[2], 0);
+    const auto check = [&](const std::string& what, const std::string& v, const std::vector<std::string>& valid) {
+      std::string list;
+      for (const std::string& x : valid) {
+        if (x == v) return;
+        list += (list.empty() ? "" : ", ") + x;
+      }
+      throw form::Error("dataset '" + name + "': unknown " + what + " '" + v + "' (valid: " + list + ")");
+    };
+    check("scene", ssm[0], sim::scene_names());
+    check("sensor", ssm[1], sim::sensor_names());
+    check("motion", ssm[2], sim::motion_names());
+  } else {
     bool found = false;
-    for (const DatasetSpec& d : known) {
-      if (d.name == name) {
-        out.push_back(d);
+    for (const DatasetSpec& k : known_datasets()) {
+      if (k.name == parts[0]) {
+        d = k;
         found = true;
       }
     }
     if (!found) {
       std::string valid;
-      for (const DatasetSpec& d : known) valid += (valid.empty() ? "" : ", ") + d.name;
-      throw form::Error("unknown dataset '" + name + "' (known: " + valid + ", all)");
+      for (const DatasetSpec& k : known_datasets()) valid += (valid.empty() ? "" : ", ") + k.name;
+      throw form::Error("unknown dataset '" + parts[0] + "' (known: " + valid +
+                        ", all, or sim:SCENE/SENSOR/MOTION[:option...])");
     }
+    if (parts.size() > 1 && !d.simulated) throw form::Error("dataset '" + name + "': options apply to simulated data only");
+    d.name = name;
+  }
+  for (size_t i = 1; i < parts.size(); ++i) apply_option(d, name, parts[i]);
+  return d;
+}
+
+std::vector<DatasetSpec> parse_datasets(const std::string& list) {
+  if (list == "all") return known_datasets();
+  std::vector<DatasetSpec> out;
+  for (const std::string& name : split(list, ',')) {
+    if (!name.empty()) out.push_back(parse_dataset(name));
   }
   if (out.empty()) throw form::Error("no dataset given");
   return out;

@@ -2,6 +2,7 @@
 // The pipeline benchmark's datasets: the real KITTI sample and simulated sequences of
 // 16 to 128-beam sensors (with exact ground truth). A dataset is a sequential feed of
 // scans; load_all() drains it into memory so that timing excludes I/O and simulation.
+#include <cstdint>
 #include <functional>
 #include <memory>
 #include <optional>
@@ -26,13 +27,22 @@ struct DatasetSpec {
   std::string scene, sensor, motion;
   double duration_s = 10.0;
   int cols = 0;  // 0 = the sensor's default
+  std::uint64_t seed = 1;
+  bool distortion = true;     // each column fired at its own time
+  int moving_objects = 0;     // moving clutter
+  double outlier_rate = -1.0; // < 0 = the sensor's default
   std::string path;
 };
 
 // Every dataset name the benchmark knows, in the default order.
 std::vector<DatasetSpec> known_datasets();
-// "kitti,sim-vlp16" -> specs; "all" = every known dataset. Throws form::Error on an unknown name.
+// "kitti,sim-vlp16" -> specs; "all" = every known dataset. Besides the known names, a
+// simulated spec "sim:SCENE/SENSOR/MOTION[:OPTION]..." (10 s by default) and a known simulated
+// name with options ("sim-hdl64:nodistortion"). Options: "15s" (duration), "nodistortion",
+// "objects=N", "outliers=P", "seed=N", "cols=N". Throws form::Error on an unknown name or option.
 std::vector<DatasetSpec> parse_datasets(const std::string& list);
+// One entry of that list.
+DatasetSpec parse_dataset(const std::string& name);
 // The opt-in long sequence (cost over sequence length): `scans` scans of a simulated VLP-16 car drive.
 DatasetSpec long_dataset(int scans);
 

@@ -7,6 +7,7 @@
 #include <chrono>
 #include <ctime>
 #include <fstream>
+#include <optional>
 #include <sstream>
 #include <thread>
 
@@ -15,6 +16,7 @@
 #include "form_io/config_yaml.hpp"
 #include "measure.hpp"
 #include "summary.hpp"
+#include "variants.hpp"
 
 namespace fb = form::bench;
 
@@ -32,7 +34,34 @@ struct Options {
   bool quiet = false;
   bool list = false;
   std::string perf_ctl;
+  std::vector<std::string> variants;  // "NAME[:key=value,...]"
 };
+
+// A variant with its config (the base one when no --variant is given: an unnamed variant).
+struct VariantConfig {
+  std::string name;
+  form::Config config;
+};
+
+std::vector<VariantConfig> variant_configs(const Options& o, const form::Config& base) {
+  if (o.variants.empty()) return {{"", base}};
+  std::vector<VariantConfig> out;
+  for (const std::string& text : o.variants) {
+    const fb::Variant v = fb::parse_variant(text);
+    for (const VariantConfig& x : out)
+      if (x.name == v.name) throw form::Error("--variant " + v.name + ": given twice");
+    out.push_back({v.name, fb::apply_variant(v, base)});
+  }
+  if (!o.quiet) {
+    for (const VariantConfig& v : out) {
+      const std::vector<std::string> diff = fb::config_diff(base, v.config);
+      std::string text;
+      for (const std::string& d : diff) text += (text.empty() ? "" : ", ") + d;
+      fmt::print(stderr, "variant {}: {}\n", v.name, diff.empty() ? "the base config" : text);
+    }
+  }
+  return out;
+}
 
 // `perf record --control fifo:CTL -D -1` starts disabled; the benchmark enables it around
 // the timed runs only, so profiles leave out loading and simulation.
@@ -81,32 +110,34 @@ double load_average() {
   return l;
 }
 
-// The fastest of `repeat` runs (by total time): on a shared machine the minimum is the
-// least disturbed figure.
-fb::RunRecord best_run(const std::vector<fb::BenchScan>& scans, const form::Config& config, int repeat,
-                       PerfControl& perf) {
-  fb::RunRecord best;
-  double best_total = 0.0;
-  for (int i = 0; i < repeat; ++i) {
-    perf.set(true);
-    fb::RunRecord r = fb::run_loaded(scans, config);
-    perf.set(false);
-    double total = 0.0;
-    for (double v : r.wall_ms) total += v;
-    if (i == 0 || total < best_total) {
-      const double peak = std::max(best.rss_peak_mib, r.rss_peak_mib);
-      best = std::move(r);
-      best.rss_peak_mib = peak;
-      best_total = total;
-    }
+double total_ms(const fb::RunRecord& r) {
+  double total = 0.0;
+  for (double v : r.wall_ms) total += v;
+  return total;
+}
+
+// Keeps the fastest run (by total time): on a shared machine the minimum is the least
+// disturbed figure. The peak RSS is the largest of all runs.
+void keep_best(std::optional<fb::RunRecord>& best, fb::RunRecord r) {
+  if (!best) {
+    best = std::move(r);
+    return;
   }
-  return best;
+  const double peak = std::max(best->rss_peak_mib, r.rss_peak_mib);
+  if (total_ms(r) < total_ms(*best)) best = std::move(r);
+  best->rss_peak_mib = peak;
 }
 
 std::vector<fb::Result> run_datasets(const Options& o, const form::Config& base) {
   std::vector<fb::Result> results;
   PerfControl perf(o.perf_ctl);
   const std::vector<int> threads = parse_ints(o.threads);
+  const std::vector<VariantConfig> variants = variant_configs(o, base);
+  const auto config_for = [&](const VariantConfig& v, int t) {
+    form::Config c = v.config;
+    c.num_threads = t;
+    return c;
+  };
   for (const fb::DatasetSpec& spec : fb::parse_datasets(o.datasets)) {
     std::string why;
     std::unique_ptr<fb::Feed> feed = fb::open_feed(spec, o.scans, &why);
@@ -117,14 +148,18 @@ std::vector<fb::Result> run_datasets(const Options& o, const form::Config& base)
     if (o.stream) {
       const form::io::Trajectory gt = feed->ground_truth();
       const std::string description = feed->description();
-      for (size_t i = 0; i < threads.size(); ++i) {
-        if (i > 0) feed = fb::open_feed(spec, o.scans, &why);
-        if (!o.quiet) fmt::print(stderr, "{}: {} (streamed), {} thread(s)\n", spec.name, description, threads[i]);
-        form::Config c = base;
-        c.num_threads = threads[i];
-        const fb::RunRecord r = fb::run_streamed(*feed, c);
-        if (r.skipped > 0) fmt::print(stderr, "{}: {} scans skipped, first: {}\n", spec.name, r.skipped, r.first_error);
-        results.push_back({spec.name, description, threads[i], fb::summarize(r, gt, 0.0), r.wall_ms});
+      bool first = true;
+      for (int t : threads) {
+        for (const VariantConfig& v : variants) {
+          if (!first) feed = fb::open_feed(spec, o.scans, &why);
+          first = false;
+          if (!o.quiet)
+            fmt::print(stderr, "{}: {} (streamed), {} thread(s){}\n", spec.name, description, t,
+                       v.name.empty() ? "" : ", variant " + v.name);
+          const fb::RunRecord r = fb::run_streamed(*feed, config_for(v, t));
+          if (r.skipped > 0) fmt::print(stderr, "{}: {} scans skipped, first: {}\n", spec.name, r.skipped, r.first_error);
+          results.push_back({spec.name, description, t, v.name, fb::summarize(r, gt, 0.0), r.wall_ms});
+        }
       }
       continue;
     }
@@ -135,16 +170,35 @@ std::vector<fb::Result> run_datasets(const Options& o, const form::Config& base)
       fmt::print(stderr, "{}: {} loaded in {:.1f} s ({:.0f} MiB held)\n", spec.name, data.description,
                  std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), data.input_mib);
     }
-    for (int t : threads) {
-      form::Config c = base;
-      c.num_threads = t;
-      const fb::RunRecord r = best_run(data.scans, c, o.repeat, perf);
-      if (r.skipped > 0) fmt::print(stderr, "{}: {} scans skipped, first: {}\n", spec.name, r.skipped, r.first_error);
-      fb::Result res{spec.name, data.description, t, fb::summarize(r, data.ground_truth, data.input_mib), r.wall_ms};
-      if (!o.quiet) {
-        fmt::print(stderr, "  {} thread(s): {:.2f} Hz, median {:.1f} ms\n", t, res.value("hz"), res.value("ms_median"));
+    // Repeats outermost, then threads, then variants: runs of all variants alternate, so
+    // a change of machine load hits them alike.
+    std::vector<std::optional<fb::RunRecord>> best(threads.size() * variants.size());
+    for (int rep = 0; rep < o.repeat; ++rep) {
+      for (size_t ti = 0; ti < threads.size(); ++ti) {
+        for (size_t vi = 0; vi < variants.size(); ++vi) {
+          perf.set(true);
+          fb::RunRecord r = fb::run_loaded(data.scans, config_for(variants[vi], threads[ti]));
+          perf.set(false);
+          if (!o.quiet && !variants[vi].name.empty()) {
+            fmt::print(stderr, "  {} thread(s), {} (run {}): {:.2f} Hz\n", threads[ti], variants[vi].name, rep + 1,
+                       1000.0 * static_cast<double>(r.wall_ms.size()) / total_ms(r));
+          }
+          keep_best(best[ti * variants.size() + vi], std::move(r));
+        }
       }
-      results.push_back(std::move(res));
+    }
+    for (size_t ti = 0; ti < threads.size(); ++ti) {
+      for (size_t vi = 0; vi < variants.size(); ++vi) {
+        const fb::RunRecord& r = *best[ti * variants.size() + vi];
+        if (r.skipped > 0) fmt::print(stderr, "{}: {} scans skipped, first: {}\n", spec.name, r.skipped, r.first_error);
+        fb::Result res{spec.name, data.description, threads[ti], variants[vi].name,
+                       fb::summarize(r, data.ground_truth, data.input_mib), r.wall_ms};
+        if (!o.quiet && variants[vi].name.empty()) {
+          fmt::print(stderr, "  {} thread(s): {:.2f} Hz, median {:.1f} ms\n", threads[ti], res.value("hz"),
+                     res.value("ms_median"));
+        }
+        results.push_back(std::move(res));
+      }
     }
   }
   return results;
@@ -173,7 +227,7 @@ std::vector<fb::Result> run_long(const Options& o, const form::Config& base) {
     m.emplace_back("ms_median_at_mid", mid);
     m.emplace_back("ms_median_at_end", late);
     m.emplace_back("end_over_100", late / early);
-    results.push_back({spec.name, feed->description(), t, m, r.wall_ms});
+    results.push_back({spec.name, feed->description(), t, "", m, r.wall_ms});
   }
   return results;
 }
@@ -202,7 +256,9 @@ void run(const Options& o) {
       const nlohmann::json doc = fb::read_json_file(path);
       if (label == "current") label = doc.value("label", label);
       for (fb::Result& r : fb::results_of(doc)) {
-        std::erase_if(results, [&](const fb::Result& x) { return x.dataset == r.dataset && x.threads == r.threads; });
+        std::erase_if(results, [&](const fb::Result& x) {
+          return x.dataset == r.dataset && x.threads == r.threads && x.variant == r.variant;
+        });
         results.push_back(std::move(r));
       }
     }
@@ -224,6 +280,9 @@ void run(const Options& o) {
     fmt::print("\nform pipeline benchmark [{}], merged from {}\n\n", label, o.merge);
   }
   if (!main_results.empty()) fmt::print("{}", fb::results_table(main_results));
+  bool any_variant = false;
+  for (const fb::Result& r : main_results) any_variant = any_variant || !r.variant.empty();
+  if (any_variant) fmt::print("\n{}", fb::variants_table(main_results));
   if (!long_results.empty()) print_long(long_results);
 
   if (!o.json.empty()) {
@@ -233,6 +292,19 @@ void run(const Options& o) {
                             {"streamed", o.stream},
                             {"repeat", o.repeat},
                             {"config", form::io::config_to_yaml(base)}};
+    if (!o.variants.empty()) {
+      // Each variant's overrides as given and the resulting changes to the base config.
+      nlohmann::json vs = nlohmann::json::array();
+      for (const std::string& text : o.variants) {
+        const fb::Variant v = fb::parse_variant(text);
+        nlohmann::json overrides = nlohmann::json::object();
+        for (const auto& [k, val] : v.overrides) overrides[k] = val;
+        vs.push_back({{"name", v.name},
+                      {"overrides", overrides},
+                      {"changes", fb::config_diff(base, fb::apply_variant(v, base))}});
+      }
+      extra["variants"] = vs;
+    }
     fb::write_json_file(o.json, fb::make_document(results, label, extra));
     fmt::print("\nwrote {}\n", o.json);
   }
@@ -262,6 +334,9 @@ int main(int argc, char** argv) {
   app.add_option("--long-scans", o.long_scans, "Scans of the long sequence")->check(CLI::Range(200, 100000))
       ->capture_default_str();
   app.add_option("--config", o.config, "Pipeline parameters (YAML, as form config writes)");
+  app.add_option("--variant", o.variants,
+                 "NAME[:key=value,key=value]: run every dataset once per variant (repeatable; the base config "
+                 "with these parameters, YAML names as in `form config`); a table with ratios to the first");
   app.add_option("--json", o.json, "Write the results to this JSON file");
   app.add_option("--compare", o.compare, "Print ratios new / old against this earlier JSON result");
   app.add_option("--label", o.label, "Name of this build in the JSON and the comparison (e.g. a git sha)");
@@ -279,6 +354,8 @@ int main(int argc, char** argv) {
       "  form_pipeline_bench --datasets kitti --stream --threads 1   # peak RSS without the held dataset\n"
       "  form_pipeline_bench --datasets sim-vlp16 --threads 1 --long  # ms/scan at scan 100 vs 3000\n"
       "  form_pipeline_bench --merge a.json,b.json --compare old.json\n"
+      "  form_pipeline_bench --datasets sim:urban/hdl64/car,sim:urban/hdl64/car:nodistortion:seed=2 --threads 1 \\\n"
+      "      --variant on --variant off:deskew=false      # ablation: variants alternate per dataset\n"
       "scripts/bench.sh wraps this (Release build, results in bench/results/, --against REV).");
   try {
     app.parse(argc, argv);

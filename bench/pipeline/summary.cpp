@@ -98,6 +98,11 @@ Metrics summarize(const RunRecord& run, const io::Trajectory& gt, double input_m
   m.emplace_back("icp_iterations", mean_of(st, [](const ScanStats& s) { return double(s.icp_iterations); }));
   m.emplace_back("window_size", mean_of(st, [](const ScanStats& s) { return double(s.window_size); }));
   m.emplace_back("map_points", mean_of(st, [](const ScanStats& s) { return double(s.map_points); }));
+  // Real-time budget (all 0 when it is off): shares of the scans.
+  m.emplace_back("late_fraction", mean_of(st, [](const ScanStats& s) { return s.late ? 1.0 : 0.0; }));
+  m.emplace_back("icp_budget_stop_fraction", mean_of(st, [](const ScanStats& s) { return s.icp_budget_stop ? 1.0 : 0.0; }));
+  m.emplace_back("lm_budget_cap_fraction", mean_of(st, [](const ScanStats& s) { return s.lm_budget_cap ? 1.0 : 0.0; }));
+  m.emplace_back("feature_fraction", mean_of(st, [](const ScanStats& s) { return s.feature_fraction; }));
   m.emplace_back("rss_peak_mib", run.rss_peak_mib);
   m.emplace_back("rss_delta_mib", run.peak_reset ? run.rss_peak_mib - run.rss_before_mib : kNaN);
   m.emplace_back("rss_before_mib", run.rss_before_mib);
@@ -113,8 +118,10 @@ nlohmann::json to_json(const Result& r) {
   for (const auto& [k, v] : r.metrics) metrics[k] = number(v);
   nlohmann::json wall = nlohmann::json::array();
   for (double v : r.wall_ms) wall.push_back(std::round(v * 1000.0) / 1000.0);
-  return {{"dataset", r.dataset}, {"description", r.description}, {"threads", r.threads},
-          {"metrics", metrics},   {"wall_ms", wall}};
+  nlohmann::json j = {{"dataset", r.dataset}, {"description", r.description}, {"threads", r.threads},
+                      {"metrics", metrics},   {"wall_ms", wall}};
+  if (!r.variant.empty()) j["variant"] = r.variant;
+  return j;
 }
 
 Result result_from_json(const nlohmann::json& j) {
@@ -122,6 +129,7 @@ Result result_from_json(const nlohmann::json& j) {
   r.dataset = j.at("dataset").get<std::string>();
   r.description = j.value("description", "");
   r.threads = j.at("threads").get<int>();
+  r.variant = j.value("variant", "");
   for (const auto& [k, v] : j.at("metrics").items()) r.metrics.emplace_back(k, v.is_number() ? v.get<double>() : kNaN);
   if (j.contains("wall_ms"))
     for (const auto& v : j.at("wall_ms")) r.wall_ms.push_back(v.get<double>());

@@ -19,6 +19,7 @@ struct Result {
   std::string dataset;
   std::string description;
   int threads = 1;
+  std::string variant;  // empty without --variant
   Metrics metrics;
   std::vector<double> wall_ms;  // per scan
   double value(const std::string& name) const;  // NaN when absent
@@ -44,6 +45,9 @@ void write_json_file(const std::string& path, const nlohmann::json& doc);
 
 // Two tables (time per stage; features, memory, accuracy) of the results.
 std::string results_table(const std::vector<Result>& results);
+// With variants: per dataset and threads, every variant's accuracy and speed, and its ratios
+// to the first variant of the same dataset and threads.
+std::string variants_table(const std::vector<Result>& results);
 // Ratio new / old for the (dataset, threads) pairs found in both, key metrics as columns.
 std::string compare_table(const std::vector<Result>& now, const std::vector<Result>& old,
                           const std::string& now_label, const std::string& old_label);

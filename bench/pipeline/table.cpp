@@ -1,6 +1,7 @@
 // Plain-text tables of benchmark results and of the ratios between two result sets.
 #include <fmt/core.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "summary.hpp"
@@ -47,12 +48,14 @@ std::string header(const std::vector<Column>& cols, int name_width) {
   return s;
 }
 
+std::string row_name(const Result& r) { return r.variant.empty() ? r.dataset : r.dataset + " [" + r.variant + "]"; }
+
 std::string table(const std::vector<Result>& results, const std::vector<Column>& cols) {
   int name_width = 7;
-  for (const Result& r : results) name_width = std::max(name_width, static_cast<int>(r.dataset.size()));
+  for (const Result& r : results) name_width = std::max(name_width, static_cast<int>(row_name(r).size()));
   std::string s = header(cols, name_width);
   for (const Result& r : results) {
-    s += fmt::format("{:<{}} {:>3}", r.dataset, name_width, r.threads);
+    s += fmt::format("{:<{}} {:>3}", row_name(r), name_width, r.threads);
     for (const Column& c : cols) s += fmt::format(" {}", cell(r.value(c.metric), c.decimals, width_of(c)));
     s += '\n';
   }
@@ -70,14 +73,56 @@ std::string results_table(const std::vector<Result>& results) {
   return s;
 }
 
+std::string variants_table(const std::vector<Result>& results) {
+  const std::vector<Column> cols = {
+      {"RTE1 s", "rte1_smoothed_m", 4}, {"RTE30 s", "rte30_smoothed_m", 4}, {"RTE1 c", "rte1_causal_m", 4},
+      {"RTE30 c", "rte30_causal_m", 4}, {"ATE s", "ate_smoothed_m", 4},    {"ATE c", "ate_causal_m", 4},
+      {"Hz", "hz", 2},                  {"mean ms", "ms_mean", 1},         {"med ms", "ms_median", 1},
+      {"p95 ms", "ms_p95", 1},          {"late", "late_fraction", 2},      {"feat", "feature_fraction", 2}};
+  // Ratios to the first variant: < 1 is better for errors and times, > 1 for Hz.
+  const std::vector<Column> ratio_cols = {{"xRTE1 s", "rte1_smoothed_m", 3}, {"xRTE30 s", "rte30_smoothed_m", 3},
+                                          {"xRTE1 c", "rte1_causal_m", 3},   {"xRTE30 c", "rte30_causal_m", 3},
+                                          {"xATE s", "ate_smoothed_m", 3},   {"xHz", "hz", 3}};
+  int dw = 7, vw = 7;
+  for (const Result& r : results) {
+    dw = std::max(dw, static_cast<int>(r.dataset.size()));
+    vw = std::max(vw, static_cast<int>(r.variant.size()));
+  }
+  std::string s =
+      "Variants (RTE translation RMSE and SE(3)-aligned ATE [m], s = smoothed, c = causal; late = share of scans "
+      "over the budget, feat = mean planar feature fraction; x = ratio to the first variant)\n";
+  s += fmt::format("{:<{}} {:<{}} {:>3}", "dataset", dw, "variant", vw, "thr");
+  for (const Column& c : cols) s += fmt::format(" {:>{}}", c.header, width_of(c));
+  for (const Column& c : ratio_cols) s += fmt::format(" {:>{}}", c.header, width_of(c));
+  s += '\n';
+  for (const Result& r : results) {
+    const Result* first = nullptr;
+    for (const Result& f : results) {
+      if (f.dataset == r.dataset && f.threads == r.threads) {
+        first = &f;
+        break;
+      }
+    }
+    s += fmt::format("{:<{}} {:<{}} {:>3}", r.dataset, dw, r.variant, vw, r.threads);
+    for (const Column& c : cols) s += fmt::format(" {}", cell(r.value(c.metric), c.decimals, width_of(c)));
+    for (const Column& c : ratio_cols) {
+      const double a = r.value(c.metric), b = first->value(c.metric);
+      s += fmt::format(" {}", cell(std::isfinite(a) && std::isfinite(b) && b != 0.0 ? a / b : NAN, c.decimals, width_of(c)));
+    }
+    s += '\n';
+  }
+  return s;
+}
+
 std::string compare_table(const std::vector<Result>& now, const std::vector<Result>& old,
                           const std::string& now_label, const std::string& old_label) {
   std::vector<Result> ratios;
   for (const Result& n : now) {
     for (const Result& o : old) {
-      if (o.dataset != n.dataset || o.threads != n.threads) continue;
+      if (o.dataset != n.dataset || o.threads != n.threads || o.variant != n.variant) continue;
       Result r;
       r.dataset = n.dataset;
+      r.variant = n.variant;
       r.threads = n.threads;
       for (const Column& c : kCompareColumns) {
         const double a = n.value(c.metric), b = o.value(c.metric);
