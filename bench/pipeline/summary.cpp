@@ -96,6 +96,8 @@ Metrics summarize(const RunRecord& run, const io::Trajectory& gt, double input_m
   m.emplace_back("planar_matches", mean_of(st, [](const ScanStats& s) { return double(s.planar_matches); }));
   m.emplace_back("point_matches", mean_of(st, [](const ScanStats& s) { return double(s.point_matches); }));
   m.emplace_back("icp_iterations", mean_of(st, [](const ScanStats& s) { return double(s.icp_iterations); }));
+  m.emplace_back("semilinear_lm_iterations", mean_of(st, [](const ScanStats& s) { return double(s.semilinear_lm_iterations); }));
+  m.emplace_back("full_lm_iterations", mean_of(st, [](const ScanStats& s) { return double(s.full_lm_iterations); }));
   m.emplace_back("window_size", mean_of(st, [](const ScanStats& s) { return double(s.window_size); }));
   m.emplace_back("map_points", mean_of(st, [](const ScanStats& s) { return double(s.map_points); }));
   // Real-time budget (all 0 when it is off): shares of the scans.
