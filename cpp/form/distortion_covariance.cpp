@@ -5,8 +5,8 @@
 namespace form {
 
 namespace {
-constexpr double kNewest = 1.0 / 4.0;     // mean of nu tau / T over the sweep: nu / 2
-constexpr double kRepaired = 1.0 / 144.0;  // mean distance from the chord: nu / 12
+// Newest scan: deskewed with the previous sweep's velocity, off by nu / 2 on average.
+constexpr double kLagged = 1.0 / 4.0;
 }  // namespace
 
 Vector6d velocity_change_variance(const std::vector<DistortionScan>& scans) {
@@ -32,15 +32,10 @@ Vector6d velocity_change_variance(const std::vector<DistortionScan>& scans) {
   return Vector6d::Zero();
 }
 
-std::vector<Matrix6d> distortion_covariances(const std::vector<DistortionScan>& scans) {
-  const Vector6d var = velocity_change_variance(scans);
-  std::vector<Matrix6d> out(scans.size(), Matrix6d::Zero());
-  for (size_t i = 0; i < scans.size(); ++i) {
-    const bool newest = i + 1 == scans.size();
-    const double g = (newest || !scans[i].deskewed) ? kNewest : kRepaired;
-    out[i].diagonal() = g * var;
-  }
-  return out;
+Matrix6d distortion_covariance(const std::vector<DistortionScan>& scans) {
+  Matrix6d D = Matrix6d::Zero();
+  D.diagonal() = kLagged * velocity_change_variance(scans);
+  return D;
 }
 
 }  // namespace form

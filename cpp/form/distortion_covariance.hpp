@@ -7,15 +7,17 @@
 // with distortion it is overconfident by 1.4x (car) to 540x (ATV).
 //
 // Model. The deskew error of scan k moves all its points alike, so its rigid part acts as
-// an offset b_k of the scan's pose, b_k ~ N(0, D_k). Let nu be the change of the sensor's
-// velocity from one sweep to the next times the sweep time ([rad; m], small angles):
-// - the newest scan is deskewed with the previous sweep's velocity, so a point at time tau
-//   of a sweep of length T is off by nu tau / T, on average nu / 2: D = diag(E[nu^2]) / 4;
-// - an older scan is deskewed with the chord to the next pose; at constant acceleration
-//   the path leaves the chord by a tau (tau - T) / 2, on average -a T^2 / 12 = -nu / 12:
-//   D = diag(E[nu^2]) / 144;
-// - a scan without per-point times is not deskewed: as the newest (its half-sweep offset,
-//   common to all scans, is not modelled).
+// an offset b_k of the scan's pose, b_k ~ N(0, D). Let nu be the change of the sensor's
+// velocity from one sweep to the next times the sweep time ([rad; m], small angles). A
+// scan is registered while it is the newest, deskewed with the previous sweep's velocity,
+// so a point at time tau of a sweep of length T is off by nu tau / T, on average nu / 2:
+// D = diag(E[nu^2]) / 4. The same D is kept for the scan's whole time in the window: the
+// later repair of its deskew (with the chord to the next pose) leaves the error it was
+// registered with mostly in place, because the scans after it were matched to it. Measured
+// (README, "Covariances"): D / 144, the chord's own error, made the smoothed poses
+// overconfident (absolute NEES mean 24-8500 over four scenes vs 8-550 with D). A scan without
+// point times (not deskewed) gets the same D; its half-sweep offset, common to all scans,
+// is not modelled.
 // E[nu^2] is the mean over the consecutive scans of the window, per component; before
 // three scans in a row exist, the change from rest (the estimator starts from rest).
 // The estimator does not know b, so its error covariance is the consider covariance
@@ -30,7 +32,6 @@ struct DistortionScan {
   int id = 0;          // consecutive ids are consecutive sweeps
   double stamp = 0.0;  // sweep start [s]
   Pose pose = Pose::Identity();
-  bool deskewed = false;
 };
 
 // Mean squared per-sweep velocity change nu (per component, [rad^2; m^2]) over the runs
@@ -38,7 +39,7 @@ struct DistortionScan {
 // motion of the newest consecutive pair (a change from rest); else zero.
 Vector6d velocity_change_variance(const std::vector<DistortionScan>& scans);
 
-// D_k of each scan (same order), the newest being scans.back().
-std::vector<Matrix6d> distortion_covariances(const std::vector<DistortionScan>& scans);
+// D, the covariance of every window scan's distortion offset: diag(E[nu^2]) / 4.
+Matrix6d distortion_covariance(const std::vector<DistortionScan>& scans);
 
 }  // namespace form

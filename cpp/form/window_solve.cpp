@@ -191,11 +191,9 @@ void Estimator::Impl::update_covariance(const DenseSystem& sys, const Window& w,
     std::vector<DistortionScan> window;
     for (int s = 0; s < w.size(); ++s) {
       const WindowScan& ws = scans[static_cast<size_t>(s)];
-      window.push_back({ws.id, ws.stamp, w.poses[static_cast<size_t>(s)], ws.deskewed()});
+      window.push_back({ws.id, ws.stamp, w.poses[static_cast<size_t>(s)]});
     }
-    const std::vector<Matrix6d> all_d = distortion_covariances(window);
-    std::vector<Matrix6d> D;
-    for (int s : slots) D.push_back(all_d[static_cast<size_t>(s)]);
+    std::vector<Matrix6d> D(slots.size(), distortion_covariance(window));
     conditional = WindowCovariance(select(Hs), select(F), std::move(D), ids, config.covariance_scale);
   }
   if (held) {

@@ -12,9 +12,9 @@
 namespace form {
 namespace {
 
-std::vector<DistortionScan> along(const std::vector<int>& ids, const auto& pose_at, bool deskewed = true) {
+std::vector<DistortionScan> along(const std::vector<int>& ids, const auto& pose_at) {
   std::vector<DistortionScan> out;
-  for (int id : ids) out.push_back({id, 0.1 * id, pose_at(0.1 * id), deskewed});
+  for (int id : ids) out.push_back({id, 0.1 * id, pose_at(0.1 * id)});
   return out;
 }
 
@@ -26,7 +26,7 @@ TEST(DistortionCovariance, ConstantVelocityHasNoVelocityChange) {
   for (int i = 1; i < 5; ++i) path.push_back(retract(path.back(), 0.1 * v));
   const auto s = along({0, 1, 2, 3, 4}, [&](double t) { return path[static_cast<size_t>(std::lround(t * 10))]; });
   EXPECT_LT(velocity_change_variance(s).norm(), 1e-20);
-  for (const Matrix6d& D : distortion_covariances(s)) EXPECT_LT(D.norm(), 1e-20);
+  EXPECT_LT(distortion_covariance(s).norm(), 1e-20);
 }
 
 TEST(DistortionCovariance, ConstantAccelerationHandComputed) {
@@ -40,18 +40,10 @@ TEST(DistortionCovariance, ConstantAccelerationHandComputed) {
   Vector6d expected = Vector6d::Zero();
   expected(3) = 4e-4;
   EXPECT_TRUE(velocity_change_variance(s).isApprox(expected, 1e-9));
-  const std::vector<Matrix6d> D = distortion_covariances(s);
-  ASSERT_EQ(D.size(), 4u);
-  EXPECT_NEAR(D[3](3, 3), 4e-4 / 4, 1e-15);    // newest: deskewed with the previous velocity
-  EXPECT_NEAR(D[1](3, 3), 4e-4 / 144, 1e-15);  // repaired with the chord to the next pose
-  EXPECT_NEAR(D[1](0, 0), 0.0, 1e-20);
-  // Not deskewed (no point times): the whole velocity change, as for the newest.
-  const auto raw = along({0, 1, 2, 3}, [](double t) {
-    Pose X = Pose::Identity();
-    X.translation().x() = t * t;
-    return X;
-  }, false);
-  EXPECT_NEAR(distortion_covariances(raw)[1](3, 3), 4e-4 / 4, 1e-15);
+  // Deskewed with the previous sweep's velocity: off by nu / 2 on average.
+  const Matrix6d D = distortion_covariance(s);
+  EXPECT_NEAR(D(3, 3), 4e-4 / 4, 1e-15);
+  EXPECT_NEAR(D.norm(), 4e-4 / 4, 1e-15);  // nothing else
 }
 
 TEST(DistortionCovariance, OnlyRunsOfConsecutiveScansCount) {

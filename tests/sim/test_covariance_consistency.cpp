@@ -34,6 +34,7 @@ struct Nees {
   Stat rel1, rel5, causal, smoothed;
   Stat rel1_rot, rel1_pos;  // the 3-dof rotation and position blocks of rel1
   Stat matches;             // matches of the newest scan
+  Stat causal_rot, causal_pos;  // the blocks of causal
 };
 
 double block_nees(const Vector6d& e, const Matrix6d& P, int b) {
@@ -50,7 +51,12 @@ Nees measure(const sim::SimOptions& o, const Config& c) {
     const sim::SimScan scan = s.scan(i);
     gt.push_back(scan.pose);
     const Pose X = est.register_scan(scan.scan, scan.stamp);
-    if (i > 0) out.causal.v.push_back(nees(scan.pose, X, est.current_covariance()));
+    if (i > 0) {
+      const Matrix6d& P = est.current_covariance();
+      out.causal.v.push_back(nees(scan.pose, X, P));
+      out.causal_rot.v.push_back(block_nees(local(X, scan.pose), P, 0));
+      out.causal_pos.v.push_back(block_nees(local(X, scan.pose), P, 3));
+    }
     for (const SmoothedPose& p : est.pop_smoothed())
       if (p.scan > 0) out.smoothed.v.push_back(nees(gt[static_cast<size_t>(p.scan)], p.pose, p.covariance));
     const std::vector<SmoothedPose> w = est.window_poses();
@@ -82,6 +88,8 @@ void print(const std::string& name, const Nees& n) {
   row("rel5", n.rel5);
   row("causal", n.causal);
   row("smoothed", n.smoothed);
+  row("causal_rot", n.causal_rot);
+  row("causal_pos", n.causal_pos);
   row("matches", n.matches);
 }
 
@@ -96,10 +104,11 @@ sim::SimOptions scene(const char* sc, const char* sensor, const char* motion, do
 }
 
 // Consistency on three motions. A consistent estimate has relative-pose NEES ~
-// chi-square(6), mean 6; over ~50 correlated scans the test allows a factor 3 each way
-// (measured, 10 s, seed 1, four scenes: rel1 mean 5.3-8.1, rel5 7.4-18; 5 s here: rel1
-// 3.9-9.2, rel5 7.8-12.2; README). The information alone (calibrated_covariance off) is
-// 50x-600x overconfident on the handheld and ATV motion.
+// chi-square(6), mean 6. Measured (10 s, 2 seeds, four scenes; README): rel1 mean 2.5-4.9,
+// rel5 3.9-9.7; here (5 s): rel1 2.2-4.9, rel5 3.9-6.4. Over ~50 correlated scans the test
+// allows 6 / 4 to 6 x 3 (slightly conservative is the safe side for fusion). The
+// information alone (calibrated_covariance off) is 50x-600x overconfident on the handheld
+// and ATV motion: the calibration is what makes the covariance usable there.
 struct Case {
   const char *scene, *sensor, *motion;
 };
@@ -113,9 +122,9 @@ TEST_P(Consistency, RelativePoseNeesHasTheChiSquareMean) {
   const Nees n = measure(o, c);
   print(std::string(k.scene) + "/" + k.sensor + "/" + k.motion + "/5s", n);
   ASSERT_GT(n.rel1.v.size(), 45u);
-  EXPECT_GT(n.rel1.mean(), 6.0 / 3);
+  EXPECT_GT(n.rel1.mean(), 6.0 / 4);
   EXPECT_LT(n.rel1.mean(), 6.0 * 3);
-  EXPECT_GT(n.rel5.mean(), 6.0 / 3);
+  EXPECT_GT(n.rel5.mean(), 6.0 / 4);
   EXPECT_LT(n.rel5.mean(), 6.0 * 3);
   if (std::string(k.motion) != "car") {
     Config raw = c;
