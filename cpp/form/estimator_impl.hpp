@@ -95,8 +95,8 @@ struct Estimator::Impl {
 
   // Budget: no ICP iteration starts that would end past the deadline (judged by the
   // last iteration's time), once the minimum number has run.
-  bool icp_out_of_time(int done, double last_iteration_ms) const {
-    if (!budget_on() || done < caps.min_icp_iterations) return false;
+  bool icp_out_of_time(int done, double last_iteration_ms, double last_step) const {
+    if (!budget_on() || done < caps.min_icp_iterations || last_step > caps.max_stop_step) return false;
     return ms_since(scan_start) + last_iteration_ms > caps.icp_deadline_ms;
   }
 

@@ -54,6 +54,7 @@ BudgetCaps budget_caps(const TimeBudgetParams& p, const TimeBudgetState& s) {
   caps.feature_fraction = s.fraction;
   caps.icp_deadline_ms = p.budget_ms - s.tail_ms;
   caps.min_icp_iterations = std::max(1, p.min_icp_iterations);
+  caps.max_stop_step = p.max_stop_step;
   caps.max_full_lm_iterations = s.lm_capped ? 1 : 0;
   return caps;
 }

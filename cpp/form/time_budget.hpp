@@ -22,6 +22,11 @@ struct TimeBudgetParams {
   double max_shrink = 0.5;    // the fraction changes by at most these factors per scan
   double max_grow = 1.25;
   int min_icp_iterations = 2;  // the deadline never stops ICP before this many iterations
+  // ... nor while its last iteration moved the pose more than this (norm of the increment,
+  // [rad; m]): far from converged, stopping leaves a wrong pose that the capped full solve
+  // does not repair (measured: the start of a car drive, predicted from rest, ended 0.8 m
+  // off at scan 1 and RTE_1 rose 17x; 1 cm is 2x-10x a converging scan's second step).
+  double max_stop_step = 0.01;
 };
 
 struct TimeBudgetState {
@@ -38,6 +43,7 @@ struct BudgetCaps {
   // Elapsed time in the scan [ms] after which no further ICP iteration starts.
   double icp_deadline_ms = std::numeric_limits<double>::infinity();
   int min_icp_iterations = 1;
+  double max_stop_step = std::numeric_limits<double>::infinity();
   int max_full_lm_iterations = 0;  // 0 = Config::max_lm_iterations
 };
 

@@ -99,7 +99,7 @@ void Estimator::Impl::optimize(int k) {
     }
     seen[static_cast<size_t>(num_seen % kCycleMemory)] = before;
     ++num_seen;
-    if (it + 1 < config.max_num_rematches && icp_out_of_time(it + 1, ms_since(t_iteration))) {
+    if (it + 1 < config.max_num_rematches && icp_out_of_time(it + 1, ms_since(t_iteration), local(before, after).norm())) {
       stats.icp_budget_stop = true;
       break;
     }

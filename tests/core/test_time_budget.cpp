@@ -70,6 +70,7 @@ TEST(TimeBudget, SettlesUnderBudgetWithoutOscillating) {
   const BudgetCaps caps = budget_caps(p, s);
   EXPECT_NEAR(caps.icp_deadline_ms, 30.0 - 3.0, 1e-9);
   EXPECT_EQ(caps.min_icp_iterations, p.min_icp_iterations);
+  EXPECT_EQ(caps.max_stop_step, p.max_stop_step);
 }
 
 TEST(TimeBudget, NoisySteadyLoadChangesDirectionRarely) {
