@@ -27,6 +27,11 @@ struct Config {
   // once the next scan's pose is known. On by default: it removes most of the error of
   // fast motion on every simulated scene but the bumpiest (README, measurements).
   bool deskew = true;
+  // Estimate the newest scan's velocity from its own distortion, jointly with its pose
+  // (scan_motion.hpp), instead of taking the previous sweeps' velocity. Off by default:
+  // measured, smoothed RTE_1 3-8x lower on handheld (OS1-64) and ATV (HDL-64) motion, but
+  // up to 2x higher on a VLP-16 car and in a corridor, and slower (README, deskew).
+  bool estimate_scan_velocity = false;
 
   // --- Sensor ---
   double min_range = 1.0;    // [m], returns closer than this are invalid

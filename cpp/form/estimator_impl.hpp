@@ -14,6 +14,7 @@
 #include <string>
 
 #include "form/covariance.hpp"
+#include "form/scan_motion.hpp"
 #include "form/deskew.hpp"
 #include "form/error.hpp"
 #include "form/keyscans.hpp"
@@ -42,6 +43,7 @@ struct WindowScan {
   Features raw;       // keypoints as measured; kept only when deskewing
   FeatureTimes times;
   Vector6d velocity = Vector6d::Zero();  // body velocity over the sweep
+  bool velocity_estimated = false;       // from the scan's own distortion (scan_motion.hpp)
   std::vector<int> planar_in_map;
   std::vector<int> point_in_map;
   Matrix6d covariance = Matrix6d::Zero();  // at the last full solve it was free in (compute_covariance)
@@ -143,7 +145,8 @@ struct Estimator::Impl {
     for (size_t i = 0; i < scans.size(); ++i) scans[i].pose = w.poses[i];
   }
 
-  // Repairs the deskew of the two newest window scans with the velocity from their
+  // Repairs the deskew of the two newest window scans (unless their velocity was
+  // estimated with their pose, estimate_scan_velocity) with the velocity from their
   // smoothed poses: towards the next scan's pose when it is in the window, else from the
   // previous one's. Older scans keep theirs: re-deskewing the whole window every scan
   // lets poses and points chase each other and drift (measured; see the README).
@@ -152,6 +155,9 @@ struct Estimator::Impl {
     for (size_t i = scans.size() > kRepaired ? scans.size() - kRepaired : 0; i < scans.size(); ++i) {
       WindowScan& s = scans[i];
       if (!s.deskewed()) continue;
+      // An estimated velocity is the scan's own; the chords of the poses only average it
+      // (measured: repairing it with the chord to the next pose lost accuracy on handheld).
+      if (s.velocity_estimated) continue;
       if (i + 1 < scans.size() && scans[i + 1].id == s.id + 1) {
         s.velocity = velocity_between(s.pose, s.stamp, scans[i + 1].pose, scans[i + 1].stamp);
       } else if (i > 0 && scans[i - 1].id == s.id - 1) {
@@ -210,6 +216,7 @@ struct Estimator::Impl {
   }
 
   LinearTerm prediction_prior(int k, const Pose& predicted) const;
+  ScanMotionPrior scan_motion_prior() const;
   void optimize(int k);  // Sec. III-B, window_solve.cpp
   void update_covariance(const DenseSystem& sys, const Window& w, const std::vector<char>& variable,
                          const std::vector<const LinearTerm*>& priors);

@@ -5,6 +5,7 @@
 
 #include "form/distortion_covariance.hpp"
 #include "form/estimator_impl.hpp"
+#include "form/scan_motion.hpp"
 
 namespace form {
 namespace {
@@ -32,6 +33,27 @@ LinearTerm Estimator::Impl::prediction_prior(int k, const Pose& predicted) const
   t.H.diagonal() << Eigen::Vector3d::Constant(1.0 / (sr * sr)), Eigen::Vector3d::Constant(1.0 / (st * st));
   t.b = Eigen::VectorXd::Zero(6);
   return t;
+}
+
+// The newest scan's velocity prior: the previous sweeps' velocity (what it was deskewed
+// with), uncertain by two sweeps of the window's velocity change (distortion_covariance.hpp).
+ScanMotionPrior Estimator::Impl::scan_motion_prior() const {
+  ScanMotionPrior p;
+  const WindowScan& s = scans.back();
+  const WindowScan& prev = scans[scans.size() - 2];
+  const double T = s.stamp - prev.stamp;
+  std::vector<DistortionScan> window;
+  for (size_t i = 0; i + 1 < scans.size(); ++i) window.push_back({scans[i].id, scans[i].stamp, scans[i].pose});
+  const Vector6d var = velocity_change_variance(window);
+  p.velocity = s.velocity;
+  // Before two earlier poses exist nothing predicts the velocity: leave it to the data.
+  constexpr double kUnknown = 1e3;
+  for (int i = 0; i < 6; ++i) {
+    p.velocity_sigma[i] = window.size() < 2 ? kUnknown : std::sqrt(std::max(4.0 * var[i] / std::max(T * T, 1e-6), 1e-6));
+  }
+  const double sr = config.prediction_sigma_deg * std::numbers::pi / 180.0, st = config.prediction_sigma;
+  if (sr > 0 && st > 0) p.pose_sigma << Eigen::Vector3d::Constant(sr), Eigen::Vector3d::Constant(st);
+  return p;
 }
 
 // Sec. III-B: ICP iterations on the semi-linearized window, then the full solve.
@@ -69,6 +91,10 @@ void Estimator::Impl::optimize(int k) {
   // an earlier pose means the loop has converged as far as matching allows.
   std::array<Pose, kCycleMemory> seen;
   int num_seen = 0;
+  // From the third scan on: before, the pose itself is predicted from rest.
+  const bool motion = config.estimate_scan_velocity && scans.back().deskewed() && k >= 2 && kslot >= 2;
+  const ScanMotionPrior motion_prior = motion ? scan_motion_prior() : ScanMotionPrior{};
+  if (motion) scans.back().velocity_estimated = true;
   for (int it = 0; it < config.max_num_rematches; ++it) {
     auto t0 = Clock::now();
     const auto t_iteration = t0;
@@ -77,6 +103,15 @@ void Estimator::Impl::optimize(int k) {
     stats.ms_match += ms_since(t0);
     t0 = Clock::now();
     update_robust_scale(w, matches.factors);
+    const Pose start = w.poses[static_cast<size_t>(kslot)];
+    double velocity_step = 0.0;
+    if (motion) {
+      WindowScan& s = scans.back();
+      const ScanMotionStep step = refine_scan_motion(matches.factors, w, s.raw, s.times, motion_prior, weight(),
+                                                     point_weight(), robust, w.poses[static_cast<size_t>(kslot)],
+                                                     s.velocity, s.features);
+      velocity_step = step.velocity_step;
+    }
     Terms terms = make_terms();
     for (const PairFactor& f : matches.factors) terms.factors.push_back(&f);
     if (!cached.empty()) terms.linear.push_back(&cached);
@@ -92,7 +127,7 @@ void Estimator::Impl::optimize(int k) {
     w.poses[static_cast<size_t>(kslot)] = after;
     stats.ms_semilinear += ms_since(t0);
     stats.icp_iterations = it + 1;
-    if (local(before, after).norm() < config.new_pose_threshold) break;
+    if (local(start, after).norm() + velocity_step < config.new_pose_threshold) break;
     if (returns_to(seen, num_seen, after, config.new_pose_threshold)) {
       stats.icp_cycles = 1;
       break;
@@ -193,6 +228,10 @@ void Estimator::Impl::update_covariance(const DenseSystem& sys, const Window& w,
       const WindowScan& ws = scans[static_cast<size_t>(s)];
       window.push_back({ws.id, ws.stamp, w.poses[static_cast<size_t>(s)]});
     }
+    // The lagged-deskew model also for scans whose velocity was estimated
+    // (estimate_scan_velocity): an upper bound there (measured, README: conservative). The
+    // estimate's own posterior treats the residuals as independent, like the information,
+    // and was overconfident 10x-500x.
     std::vector<Matrix6d> D(slots.size(), distortion_covariance(window));
     conditional = WindowCovariance(select(Hs), select(F), std::move(D), ids, config.covariance_scale);
   }

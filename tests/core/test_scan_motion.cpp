@@ -1,0 +1,95 @@
+// The newest scan's pose and velocity refined together from its own distortion: on a
+// synthetic sweep of three planes taken while the sensor moves, the Gauss-Newton steps
+// recover the true velocity and pose from a start at rest; a tight prior holds the
+// velocity at its prediction.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "form/scan_motion.hpp"
+
+namespace form {
+namespace {
+
+struct Sweep {
+  Features map, raw, query;
+  FeatureTimes times;
+  PairFactor factor;
+};
+
+// Points on the ground and two walls, seen from a sensor at X (sweep start) moving with
+// body velocity v: point i is measured at tau_i from the pose X * motion_at(v, tau_i).
+Sweep make_sweep(const Pose& X, const Vector6d& v) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-6.0, 6.0), t(0.0, 0.1);
+  Sweep s;
+  s.factor.query_scan = 1;
+  s.factor.map_scan = 0;
+  for (int i = 0; i < 3000; ++i) {
+    Eigen::Vector3d P, n;
+    switch (i % 3) {
+      case 0: P = {u(rng), u(rng), -1.5}; n = {0, 0, 1}; break;
+      case 1: P = {9.0, u(rng), 0.5 * u(rng)}; n = {-1, 0, 0}; break;
+      default: P = {u(rng), -7.0, 0.5 * u(rng)}; n = {0, 1, 0}; break;
+    }
+    const double tau = t(rng);
+    s.map.planar_points.push_back(P);  // map scan at the identity: world = its frame
+    s.map.planar_normals.push_back(n);
+    s.map.planar_index.push_back(i);
+    s.raw.planar_points.push_back((X * motion_at(v, tau)).inverse() * P);
+    s.raw.planar_normals.push_back(n);
+    s.raw.planar_index.push_back(i);
+    s.times.planar.push_back(static_cast<float>(tau));
+    s.factor.planar.push_back({i, i});
+  }
+  return s;
+}
+
+TEST(ScanMotion, RecoversVelocityAndPoseFromADistortedSweep) {
+  Vector6d v;
+  v << 0.05, -0.1, 0.8, 6.0, 0.5, 0.2;  // a turning car: 0.8 rad/s yaw, 6 m/s
+  const Pose X = retract(Pose::Identity(), (Vector6d() << 0.01, 0.02, 0.1, 0.4, -0.2, 0.1).finished());
+  Sweep s = make_sweep(X, v);
+  // Times are float in the scan: use the stored ones for the truth as well.
+  Window w;
+  w.ids = {0, 1};
+  Pose pose = Pose::Identity();  // start at rest, at the origin
+  Vector6d velocity = Vector6d::Zero();
+  deskew(s.raw, s.times, velocity, s.query);
+  w.poses = {Pose::Identity(), pose};
+  w.features = {&s.map, &s.query};
+  ScanMotionPrior prior;
+  prior.velocity_sigma.setConstant(1e3);  // nothing known
+  prior.pose_sigma.setConstant(1e3);
+  for (int it = 0; it < 15; ++it) {
+    refine_scan_motion({&s.factor, 1}, w, s.raw, s.times, prior, 1.0 / (0.1 * 0.1), 1.0, RobustLoss{}, pose, velocity,
+                       s.query);
+  }
+  EXPECT_LT((velocity - v).head<3>().norm(), 1e-3) << velocity.transpose();
+  EXPECT_LT((velocity - v).tail<3>().norm(), 1e-2) << velocity.transpose();
+  EXPECT_LT(local(pose, X).norm(), 1e-4);
+}
+
+TEST(ScanMotion, TightPriorHoldsThePredictedVelocity) {
+  Vector6d v = Vector6d::Zero();
+  v(3) = 5.0;
+  Sweep s = make_sweep(Pose::Identity(), v);
+  Window w;
+  w.ids = {0, 1};
+  Pose pose = Pose::Identity();
+  Vector6d velocity = Vector6d::Zero();
+  deskew(s.raw, s.times, velocity, s.query);
+  w.poses = {Pose::Identity(), pose};
+  w.features = {&s.map, &s.query};
+  ScanMotionPrior prior;  // predicted: at rest, certain
+  prior.velocity_sigma.setConstant(1e-9);
+  for (int it = 0; it < 5; ++it) {
+    refine_scan_motion({&s.factor, 1}, w, s.raw, s.times, prior, 100.0, 1.0, RobustLoss{}, pose, velocity, s.query);
+  }
+  EXPECT_LT(velocity.norm(), 1e-6);
+  // The pose then absorbs the mean distortion: half a sweep of 5 m/s forward.
+  EXPECT_NEAR(pose.translation().x(), 0.25, 0.05);
+}
+
+}  // namespace
+}  // namespace form
