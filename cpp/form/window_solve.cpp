@@ -36,7 +36,10 @@ LinearTerm Estimator::Impl::prediction_prior(int k, const Pose& predicted) const
 }
 
 // The newest scan's velocity prior: the previous sweeps' velocity (what it was deskewed
-// with), uncertain by two sweeps of the window's velocity change (distortion_covariance.hpp).
+// with), uncertain by the window's RMS velocity change per sweep (distortion_covariance.hpp).
+// Measured against twice that (the two sweeps between the chord and the newest sweep):
+// as good on handheld and ATV motion, and it keeps the corridor's unobservable axis and
+// sparse sensors from following noise (corridor RTE_1 0.25 -> 0.08 m, README).
 ScanMotionPrior Estimator::Impl::scan_motion_prior() const {
   ScanMotionPrior p;
   const WindowScan& s = scans.back();
@@ -49,7 +52,7 @@ ScanMotionPrior Estimator::Impl::scan_motion_prior() const {
   // Before two earlier poses exist nothing predicts the velocity: leave it to the data.
   constexpr double kUnknown = 1e3;
   for (int i = 0; i < 6; ++i) {
-    p.velocity_sigma[i] = window.size() < 2 ? kUnknown : std::sqrt(std::max(4.0 * var[i] / std::max(T * T, 1e-6), 1e-6));
+    p.velocity_sigma[i] = window.size() < 2 ? kUnknown : std::sqrt(std::max(var[i] / std::max(T * T, 1e-6), 1e-6));
   }
   const double sr = config.prediction_sigma_deg * std::numbers::pi / 180.0, st = config.prediction_sigma;
   if (sr > 0 && st > 0) p.pose_sigma << Eigen::Vector3d::Constant(sr), Eigen::Vector3d::Constant(st);

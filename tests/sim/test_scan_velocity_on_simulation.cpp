@@ -1,6 +1,6 @@
 // estimate_scan_velocity on a simulated handheld walk (OS1-64): the newest scan's velocity
 // from its own distortion instead of the previous sweeps' makes the smoothed trajectory
-// more accurate (measured 10 s, 3 seeds: smoothed RTE_1 3.4-3.9x lower; README). Off by
+// more accurate (measured 10 s, 3 seeds: smoothed RTE_1 2.6-3.5x lower; README). Off by
 // default: it loses on a VLP-16 car and in a corridor.
 #include <gtest/gtest.h>
 
@@ -49,7 +49,7 @@ TEST(ScanVelocityOnSimulation, HandheldWalkIsMoreAccurate) {
   const double e_off = step_error(off, s), e_on = step_error(on, s);
   std::printf("campus/os1-64/handheld 4 s, scan-to-scan error: previous velocity %.4f m, estimated %.4f m\n", e_off,
               e_on);
-  EXPECT_LT(e_on, 0.7 * e_off);  // measured 0.0075 against 0.0136 m
+  EXPECT_LT(e_on, 0.7 * e_off);  // measured 0.0088 against 0.0136 m
 }
 
 }  // namespace
