@@ -1,5 +1,6 @@
 // Sec. III-B: the ICP loop on the semi-linearized window and the full solve, with the
-// newest pose's prediction prior and, when asked, the covariances of the solution.
+// newest pose's prediction prior and (estimate_scan_velocity) its velocity; the
+// covariances of the solution are in window_covariance.cpp.
 #include <array>
 #include <numbers>
 
@@ -160,95 +161,6 @@ void Estimator::Impl::optimize(int k) {
   store(w);
   stats.ms_full += ms_since(t0);
   if (config.compute_covariance) update_covariance(last, w, variable, all.linear);
-}
-
-// Covariances of the full solve's solution from its last linearization H (every factor
-// and prior; at most one converged step, < 1e-6 relative cost decrease, from the solution:
-// re-linearizing cost 35% of the full solve, measured). The solver holds the oldest pose
-// (the gauge), so the others get their covariance given it, from H without its block, and
-// the held pose's own covariance (from its earlier steps) is carried to them rigidly
-// (AnchoredCovariance). With disable_smoothing: only the newest pose, given the fixed
-// others. calibrated_covariance rescales F, the information of the match factors alone (H
-// minus the constant marginal, first-pose and prediction priors), by the measured spread
-// of the residuals and adds the consider term of each scan's deskew error
-// (distortion_covariance.hpp).
-void Estimator::Impl::update_covariance(const DenseSystem& sys, const Window& w, const std::vector<char>& variable,
-                                        const std::vector<const LinearTerm*>& priors) {
-  const auto t0 = Clock::now();
-  const bool held = !config.disable_smoothing && w.size() > 1 && variable[0] == 0;
-  std::vector<int> slots, ids;
-  for (int s = held ? 1 : 0; s < w.size(); ++s) {
-    if (config.disable_smoothing && variable[static_cast<size_t>(s)] == 0) continue;
-    slots.push_back(s);
-    ids.push_back(w.ids[static_cast<size_t>(s)]);
-  }
-  const auto select = [&](const Eigen::MatrixXd& full) {
-    Eigen::MatrixXd out(6 * slots.size(), 6 * slots.size());
-    for (size_t i = 0; i < slots.size(); ++i)
-      for (size_t j = 0; j < slots.size(); ++j)
-        out.block<6, 6>(6 * static_cast<int>(i), 6 * static_cast<int>(j)) = full.block<6, 6>(6 * slots[i], 6 * slots[j]);
-    return out;
-  };
-  const Eigen::MatrixXd H = select(sys.H);
-  WindowCovariance conditional;
-  if (!config.calibrated_covariance) {
-    conditional = WindowCovariance(H, ids, config.covariance_scale);
-  } else {
-    // H = F + the priors' (constant) information.
-    const auto add_priors = [&](Eigen::MatrixXd& M, double sign) {
-      for (const LinearTerm* t : priors) {
-        for (size_t i = 0; i < t->scans.size(); ++i) {
-          const int si = w.slot(t->scans[i]);
-          for (size_t j = 0; j < t->scans.size() && si >= 0; ++j) {
-            const int sj = w.slot(t->scans[j]);
-            if (sj >= 0) M.block<6, 6>(6 * si, 6 * sj) += sign * t->H.block<6, 6>(6 * static_cast<int>(i), 6 * static_cast<int>(j));
-          }
-        }
-      }
-    };
-    Eigen::MatrixXd F = sys.H;
-    add_priors(F, -1.0);
-    // Variance of unit weight: the match information assumes feature_sigma; the robust
-    // spread (1.4826 MAD) of the newest scan's whitened planar residuals says how large
-    // they are (measured: without it a car drive's NEES is 1.0-1.7, with it 4-6; README).
-    robust_planar.clear();
-    robust_point.clear();
-    for (const PairFactor& f : matches.factors) {
-      const int q = w.slot(f.query_scan), m = w.slot(f.map_scan);
-      if (q < 0 || m < 0) continue;
-      append_whitened_residuals(f, *w.features[static_cast<size_t>(q)], *w.features[static_cast<size_t>(m)],
-                                w.poses[static_cast<size_t>(q)], w.poses[static_cast<size_t>(m)], config.feature_sigma,
-                                config.point_sigma, robust_planar, robust_point);
-    }
-    if (robust_planar.size() >= 10) {
-      const double spread = robust_spread(robust_planar, 1);
-      if (spread > 0) F /= spread * spread;
-    }
-    Eigen::MatrixXd Hs = F;
-    add_priors(Hs, 1.0);
-    std::vector<DistortionScan> window;
-    for (int s = 0; s < w.size(); ++s) {
-      const WindowScan& ws = scans[static_cast<size_t>(s)];
-      window.push_back({ws.id, ws.stamp, w.poses[static_cast<size_t>(s)]});
-    }
-    // The lagged-deskew model also for scans whose velocity was estimated
-    // (estimate_scan_velocity): an upper bound there (measured, README: conservative). The
-    // estimate's own posterior treats the residuals as independent, like the information,
-    // and was overconfident 10x-500x.
-    std::vector<Matrix6d> D(slots.size(), distortion_covariance(window));
-    conditional = WindowCovariance(select(Hs), select(F), std::move(D), ids, config.covariance_scale);
-  }
-  if (held) {
-    cov = AnchoredCovariance(std::move(conditional), w.ids[0], w.poses[0], scans[0].covariance, w.ids, w.poses);
-  } else {
-    cov = AnchoredCovariance(std::move(conditional));
-  }
-  // Each covariance at this step; the oldest keeps its own for when it is held.
-  const Eigen::MatrixXd all = cov.joint(ids);
-  for (size_t i = 0; i < slots.size(); ++i) {
-    scans[static_cast<size_t>(slots[i])].covariance = all.block<6, 6>(6 * static_cast<int>(i), 6 * static_cast<int>(i));
-  }
-  stats.ms_covariance = ms_since(t0);
 }
 
 }  // namespace form
