@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
+#include <ostream>
 #include <string>
 
 #include "form/covariance.hpp"
@@ -112,6 +113,7 @@ sim::SimOptions scene(const char* sc, const char* sensor, const char* motion, do
 struct Case {
   const char *scene, *sensor, *motion;
 };
+void PrintTo(const Case& c, std::ostream* os) { *os << c.scene << "/" << c.sensor << "/" << c.motion; }
 class Consistency : public ::testing::TestWithParam<Case> {};
 
 TEST_P(Consistency, RelativePoseNeesHasTheChiSquareMean) {
