@@ -29,6 +29,18 @@ ScanMotionStep refine_scan_motion(std::span<const PairFactor> factors, const Win
   Vector12 g = Vector12::Zero();
   const Features& q = deskewed;  // deskewed with `velocity` on entry
   double max_tau = 0.0;
+  // Rows are stacked (already scaled by sqrt of their weight) and folded into H in blocks:
+  // one matrix product per block instead of a rank-1 update per residual (as factors.cpp).
+  constexpr int kRows = 96;
+  Eigen::Matrix<double, kRows, 12> Jb;
+  Eigen::Matrix<double, kRows, 1> rb;
+  int rows = 0;
+  const auto fold = [&] {
+    if (rows == 0) return;
+    H.selfadjointView<Eigen::Upper>().rankUpdate(Jb.topRows(rows).transpose());
+    g.noalias() += Jb.topRows(rows).transpose() * rb.head(rows);
+    rows = 0;
+  };
   Row6 Jq;
   Matrix36 Jq3;
   for (const PairFactor& f : factors) {
@@ -45,9 +57,11 @@ ScanMotionStep refine_scan_motion(std::span<const PairFactor> factors, const Win
       Row12 J;
       J << Jq, Jq.tail<3>() * deskew_jacobian(motion, raw.planar_points[m.query], tau);
       const double s = planar_weight * r * r;
-      const double wgt = planar_weight * robust_weight(loss.kernel, s, loss.planar_scale);
-      H.selfadjointView<Eigen::Upper>().rankUpdate(J.transpose(), wgt);
-      g.noalias() += wgt * r * J.transpose();
+      const double sw = std::sqrt(planar_weight * robust_weight(loss.kernel, s, loss.planar_scale));
+      if (rows + 1 > kRows) fold();
+      Jb.row(rows) = sw * J;
+      rb[rows] = sw * r;
+      ++rows;
       max_tau = std::max(max_tau, tau);
     }
     for (const Match& m : f.point) {
@@ -57,13 +71,16 @@ ScanMotionStep refine_scan_motion(std::span<const PairFactor> factors, const Win
       Eigen::Matrix<double, 3, 12> J;
       J << Jq3, pose.linear() * deskew_jacobian(motion, raw.point_points[m.query], tau);
       const double s = point_weight * r.squaredNorm();
-      const double wgt = point_weight * robust_weight(loss.kernel, s, loss.point_scale);
-      H.selfadjointView<Eigen::Upper>().rankUpdate(J.transpose(), wgt);
-      g.noalias() += wgt * J.transpose() * r;
+      const double sw = std::sqrt(point_weight * robust_weight(loss.kernel, s, loss.point_scale));
+      if (rows + 3 > kRows) fold();
+      Jb.middleRows<3>(rows) = sw * J;
+      rb.segment<3>(rows) = sw * r;
+      rows += 3;
       max_tau = std::max(max_tau, tau);
     }
   }
-  H = H.selfadjointView<Eigen::Upper>();
+  fold();
+  H = Matrix12(H.selfadjointView<Eigen::Upper>());
   // Priors: the velocity towards its prediction, the pose step damped.
   for (int i = 0; i < 6; ++i) {
     const double wv = 1.0 / (prior.velocity_sigma[i] * prior.velocity_sigma[i]);

@@ -70,6 +70,42 @@ TEST(ScanMotion, RecoversVelocityAndPoseFromADistortedSweep) {
   EXPECT_LT(local(pose, X).norm(), 1e-4);
 }
 
+TEST(ScanMotion, ManyFactorsMixingPlanarAndPointMatches) {
+  // The same sweep split into factors of 93 planar and 1 point match each (the point match
+  // is a planar keypoint used as a point too), so residual rows of both kinds alternate
+  // across the accumulation's blocks of 96 rows (93 + 3 fill one exactly); the result must
+  // not depend on that.
+  Vector6d v;
+  v << -0.1, 0.05, -0.6, 3.0, -1.0, 0.1;
+  const Pose X = retract(Pose::Identity(), (Vector6d() << 0.0, 0.01, -0.05, 0.2, 0.1, 0.0).finished());
+  Sweep s = make_sweep(X, v);
+  s.map.point_points = s.map.planar_points;
+  s.raw.point_points = s.raw.planar_points;
+  s.raw.point_index = s.raw.planar_index;
+  s.times.point = s.times.planar;
+  std::vector<PairFactor> factors;
+  for (size_t i = 0; i < s.factor.planar.size(); ++i) {
+    if (i % 94 == 0) factors.push_back({1, 0, {}, {}});
+    if (i % 94 == 93) factors.back().point.push_back(s.factor.planar[i]);
+    else factors.back().planar.push_back(s.factor.planar[i]);
+  }
+  Window w;
+  w.ids = {0, 1};
+  Pose pose = Pose::Identity();
+  Vector6d velocity = Vector6d::Zero();
+  deskew(s.raw, s.times, velocity, s.query);
+  w.poses = {Pose::Identity(), pose};
+  w.features = {&s.map, &s.query};
+  ScanMotionPrior prior;
+  prior.velocity_sigma.setConstant(1e3);
+  prior.pose_sigma.setConstant(1e3);
+  for (int it = 0; it < 15; ++it) {
+    refine_scan_motion(factors, w, s.raw, s.times, prior, 100.0, 100.0, RobustLoss{}, pose, velocity, s.query);
+  }
+  EXPECT_LT((velocity - v).norm(), 1e-2) << velocity.transpose();
+  EXPECT_LT(local(pose, X).norm(), 1e-4);
+}
+
 TEST(ScanMotion, TightPriorHoldsThePredictedVelocity) {
   Vector6d v = Vector6d::Zero();
   v(3) = 5.0;
