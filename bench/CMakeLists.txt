@@ -30,7 +30,7 @@ if(FORM_BUILD_TESTS)
   add_executable(form_pipeline_bench_tests ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_pipeline_bench.cpp
                                            ${CMAKE_CURRENT_SOURCE_DIR}/pipeline/datasets.cpp
                                            ${CMAKE_CURRENT_SOURCE_DIR}/pipeline/variants.cpp)
-  target_include_directories(form_pipeline_bench_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_include_directories(form_pipeline_bench_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/tests)
   target_compile_definitions(form_pipeline_bench_tests PRIVATE FORM_SHARED_DIR="${FORM_BENCH_SHARED_DIR}"
                              FORM_PIPELINE_BENCH_PATH="$<TARGET_FILE:form_pipeline_bench>")
   target_link_libraries(form_pipeline_bench_tests PRIVATE form_core form_io form_sim fmt::fmt

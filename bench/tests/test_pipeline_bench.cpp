@@ -1,49 +1,26 @@
 // The pipeline benchmark's ablation inputs: simulated dataset specs, --variant overrides
 // (parsed like a --config file), and one end-to-end run of the binary on a 2 s sequence.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
-#include <cstdlib>
 #include <filesystem>
-#include <fstream>
 #include <nlohmann/json.hpp>
-#include <sstream>
 
 #include "form/error.hpp"
 #include "pipeline/datasets.hpp"
 #include "pipeline/variants.hpp"
+#include "run_binary.hpp"
 
 namespace fb = form::bench;
 namespace fs = std::filesystem;
 
 namespace {
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using form_test::slurp;
 
-struct BenchRun {
-  int code = -1;
-  std::string out, err;
-};
-
-BenchRun run_bench(const std::string& args) {
-  const fs::path base = fs::temp_directory_path() / ("form_pipeline_bench_test_" + std::to_string(::getpid()));
-  const std::string cmd = std::string(FORM_PIPELINE_BENCH_PATH) + " " + args + " > " + base.string() + ".out 2> " +
-                          base.string() + ".err";
-  const int status = std::system(cmd.c_str());
-  BenchRun r;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = slurp(base.string() + ".out");
-  r.err = slurp(base.string() + ".err");
-  fs::remove(base.string() + ".out");
-  fs::remove(base.string() + ".err");
-  return r;
+form_test::RunResult run_bench(const std::string& args) {
+  return form_test::run_binary(FORM_PIPELINE_BENCH_PATH, args, "form_pipeline_bench_test");
 }
 
 }  // namespace
@@ -140,7 +117,7 @@ TEST(PipelineBenchVariants, BadOverridesAreErrors) {
 // holds the variant; a bad key fails before any data is made.
 TEST(PipelineBenchBinary, TwoVariantsOnATinySequence) {
   const fs::path json = fs::temp_directory_path() / ("form_pipeline_bench_test_" + std::to_string(::getpid()) + ".json");
-  const BenchRun r = run_bench("--datasets sim:urban/vlp16/car:2s --threads 1 --variant on --variant off:deskew=false --json " +
+  const form_test::RunResult r = run_bench("--datasets sim:urban/vlp16/car:2s --threads 1 --variant on --variant off:deskew=false --json " +
                           json.string());
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.err.find("variant on: the base config"), std::string::npos) << r.err;
@@ -157,7 +134,7 @@ TEST(PipelineBenchBinary, TwoVariantsOnATinySequence) {
   // Distorted data: deskew on and off give different trajectories.
   EXPECT_NE(doc["results"][0]["metrics"]["ate_causal_m"], doc["results"][1]["metrics"]["ate_causal_m"]);
 
-  const BenchRun bad = run_bench("--datasets sim:urban/vlp16/car:2s --threads 1 --variant on --variant off:deskw=false");
+  const form_test::RunResult bad = run_bench("--datasets sim:urban/vlp16/car:2s --threads 1 --variant on --variant off:deskw=false");
   EXPECT_NE(bad.code, 0);
   EXPECT_NE(bad.err.find("--variant off: unknown parameter 'deskw'"), std::string::npos) << bad.err;
   EXPECT_EQ(bad.out.find("Variants"), std::string::npos);

@@ -14,6 +14,7 @@
 #include <string>
 
 #include "form/covariance.hpp"
+#include "form/distortion_covariance.hpp"
 #include "form/scan_motion.hpp"
 #include "form/deskew.hpp"
 #include "form/error.hpp"
@@ -106,9 +107,9 @@ struct Estimator::Impl {
   double fixed_or_floor_scale() const {
     return config.robust_scale > 0 ? config.robust_scale : robust_tuning_constant(config.robust_kernel) * kRobustFloor;
   }
-  // The automatic scale from the whitened residuals of `fs` at the window's poses.
-  void update_robust_scale(const Window& w, const std::vector<PairFactor>& fs) {
-    if (!robust.active() || config.robust_scale > 0) return;
+  // The whitened residual magnitudes of `fs` at the window's poses, into robust_planar and
+  // robust_point (scratch: for the robust scale and the covariance's variance of unit weight).
+  void collect_whitened_residuals(const Window& w, const std::vector<PairFactor>& fs) {
     robust_planar.clear();
     robust_point.clear();
     for (const PairFactor& f : fs) {
@@ -118,6 +119,11 @@ struct Estimator::Impl {
                                 w.poses[static_cast<size_t>(q)], w.poses[static_cast<size_t>(m)], config.feature_sigma,
                                 config.point_sigma, robust_planar, robust_point);
     }
+  }
+  // The automatic scale from the whitened residuals of `fs` at the window's poses.
+  void update_robust_scale(const Window& w, const std::vector<PairFactor>& fs) {
+    if (!robust.active() || config.robust_scale > 0) return;
+    collect_whitened_residuals(w, fs);
     robust.planar_scale = automatic_robust_scale(robust.kernel, robust_planar, 1, kRobustFloor);
     robust.point_scale = automatic_robust_scale(robust.kernel, robust_point, 3, kRobustFloor);
   }
@@ -215,6 +221,12 @@ struct Estimator::Impl {
     return predict_constant_velocity(prev2, prev1, stamp);
   }
 
+  // The first n window scans' ids, stamps and poses, for the velocity statistics.
+  std::vector<DistortionScan> motion_history(size_t n) const {
+    std::vector<DistortionScan> out;
+    for (size_t i = 0; i < n && i < scans.size(); ++i) out.push_back({scans[i].id, scans[i].stamp, scans[i].pose});
+    return out;
+  }
   LinearTerm prediction_prior(int k, const Pose& predicted) const;
   ScanMotionPrior scan_motion_prior() const;
   void optimize(int k);  // Sec. III-B, window_solve.cpp

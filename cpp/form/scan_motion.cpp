@@ -21,10 +21,10 @@ Eigen::Matrix<double, 3, 6> deskew_jacobian(const Pose& motion, const Eigen::Vec
 }
 }  // namespace
 
-ScanMotionStep refine_scan_motion(std::span<const PairFactor> factors, const Window& w,
-                                  const Features& raw, const FeatureTimes& times, const ScanMotionPrior& prior,
-                                  double planar_weight, double point_weight, const RobustLoss& loss, Pose& pose,
-                                  Vector6d& velocity, Features& deskewed) {
+double refine_scan_motion(std::span<const PairFactor> factors, const Window& w, const Features& raw,
+                          const FeatureTimes& times, const ScanMotionPrior& prior, double planar_weight,
+                          double point_weight, const RobustLoss& loss, Pose& pose, Vector6d& velocity,
+                          Features& deskewed) {
   Matrix12 H = Matrix12::Zero();
   Vector12 g = Vector12::Zero();
   const Features& q = deskewed;  // deskewed with `velocity` on entry
@@ -89,14 +89,11 @@ ScanMotionStep refine_scan_motion(std::span<const PairFactor> factors, const Win
     H(i, i) += 1.0 / (prior.pose_sigma[i] * prior.pose_sigma[i]);
   }
   const Vector12 step = -H.ldlt().solve(g);
-  ScanMotionStep out;
-  if (!step.allFinite()) return out;
+  if (!step.allFinite()) return 0.0;
   pose = retract(pose, step.head<6>());
   velocity += step.tail<6>();
-  out.pose_step = step.head<6>().norm();
-  out.velocity_step = step.tail<6>().norm() * max_tau;
   deskew(raw, times, velocity, deskewed);
-  return out;
+  return step.tail<6>().norm() * max_tau;
 }
 
 }  // namespace form

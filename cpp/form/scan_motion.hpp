@@ -22,19 +22,15 @@ struct ScanMotionPrior {
   Vector6d pose_sigma = Vector6d::Constant(0.1);   // damping of the pose step [rad; m]
 };
 
-struct ScanMotionStep {
-  double pose_step = 0.0;      // norm of the pose increment
-  double velocity_step = 0.0;  // norm of the velocity increment times the sweep's time span
-};
-
 // One Gauss-Newton step on (pose, velocity) of the newest scan over its
 // match factors `factors` (query = that scan; map scans at their window poses): residuals
 // of the keypoints `raw` deskewed with `velocity` (times `times`), robust weights as the
 // solver's. Updates pose and velocity and writes the keypoints deskewed with the new
-// velocity to `deskewed`.
-ScanMotionStep refine_scan_motion(std::span<const PairFactor> factors, const Window& w,
-                                  const Features& raw, const FeatureTimes& times, const ScanMotionPrior& prior,
-                                  double planar_weight, double point_weight, const RobustLoss& loss, Pose& pose,
-                                  Vector6d& velocity, Features& deskewed);
+// velocity to `deskewed`. Returns the norm of the velocity increment times the sweep's time
+// span (comparable with a pose step), 0 when the step failed.
+double refine_scan_motion(std::span<const PairFactor> factors, const Window& w, const Features& raw,
+                          const FeatureTimes& times, const ScanMotionPrior& prior, double planar_weight,
+                          double point_weight, const RobustLoss& loss, Pose& pose, Vector6d& velocity,
+                          Features& deskewed);
 
 }  // namespace form

@@ -37,48 +37,30 @@ void Estimator::Impl::update_covariance(const DenseSystem& sys, const Window& w,
   if (!config.calibrated_covariance) {
     conditional = WindowCovariance(H, ids, config.covariance_scale);
   } else {
-    // H = F + the priors' (constant) information.
-    const auto add_priors = [&](Eigen::MatrixXd& M, double sign) {
-      for (const LinearTerm* t : priors) {
-        for (size_t i = 0; i < t->scans.size(); ++i) {
-          const int si = w.slot(t->scans[i]);
-          for (size_t j = 0; j < t->scans.size() && si >= 0; ++j) {
-            const int sj = w.slot(t->scans[j]);
-            if (sj >= 0) M.block<6, 6>(6 * si, 6 * sj) += sign * t->H.block<6, 6>(6 * static_cast<int>(i), 6 * static_cast<int>(j));
-          }
+    // F = H minus the priors' (constant) information.
+    Eigen::MatrixXd F = sys.H;
+    for (const LinearTerm* t : priors) {
+      for (size_t i = 0; i < t->scans.size(); ++i) {
+        const int si = w.slot(t->scans[i]);
+        for (size_t j = 0; j < t->scans.size() && si >= 0; ++j) {
+          const int sj = w.slot(t->scans[j]);
+          if (sj >= 0) F.block<6, 6>(6 * si, 6 * sj) -= t->H.block<6, 6>(6 * static_cast<int>(i), 6 * static_cast<int>(j));
         }
       }
-    };
-    Eigen::MatrixXd F = sys.H;
-    add_priors(F, -1.0);
+    }
     // Variance of unit weight: the match information assumes feature_sigma; the robust
     // spread (1.4826 MAD) of the newest scan's whitened planar residuals says how large
     // they are (measured: without it a car drive's NEES is 1.0-1.7, with it 4-6; README).
-    robust_planar.clear();
-    robust_point.clear();
-    for (const PairFactor& f : matches.factors) {
-      const int q = w.slot(f.query_scan), m = w.slot(f.map_scan);
-      if (q < 0 || m < 0) continue;
-      append_whitened_residuals(f, *w.features[static_cast<size_t>(q)], *w.features[static_cast<size_t>(m)],
-                                w.poses[static_cast<size_t>(q)], w.poses[static_cast<size_t>(m)], config.feature_sigma,
-                                config.point_sigma, robust_planar, robust_point);
-    }
-    if (robust_planar.size() >= 10) {
-      const double spread = robust_spread(robust_planar, 1);
-      if (spread > 0) F /= spread * spread;
-    }
-    Eigen::MatrixXd Hs = F;
-    add_priors(Hs, 1.0);
-    std::vector<DistortionScan> window;
-    for (int s = 0; s < w.size(); ++s) {
-      const WindowScan& ws = scans[static_cast<size_t>(s)];
-      window.push_back({ws.id, ws.stamp, w.poses[static_cast<size_t>(s)]});
-    }
+    collect_whitened_residuals(w, matches.factors);
+    const double spread = robust_planar.size() >= 10 ? robust_spread(robust_planar, 1) : 0.0;
+    const double k = spread > 0 ? 1.0 / (spread * spread) : 1.0;
+    const Eigen::MatrixXd Hs = sys.H + (k - 1.0) * F;  // the priors, plus F rescaled
+    F *= k;
     // The lagged-deskew model also for scans whose velocity was estimated
     // (estimate_scan_velocity): an upper bound there (measured, README: conservative). The
     // estimate's own posterior treats the residuals as independent, like the information,
     // and was overconfident 10x-500x.
-    std::vector<Matrix6d> D(slots.size(), distortion_covariance(window));
+    std::vector<Matrix6d> D(slots.size(), distortion_covariance(motion_history(scans.size())));
     conditional = WindowCovariance(select(Hs), select(F), std::move(D), ids, config.covariance_scale);
   }
   if (held) {

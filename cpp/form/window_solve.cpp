@@ -46,8 +46,7 @@ ScanMotionPrior Estimator::Impl::scan_motion_prior() const {
   const WindowScan& s = scans.back();
   const WindowScan& prev = scans[scans.size() - 2];
   const double T = s.stamp - prev.stamp;
-  std::vector<DistortionScan> window;
-  for (size_t i = 0; i + 1 < scans.size(); ++i) window.push_back({scans[i].id, scans[i].stamp, scans[i].pose});
+  const std::vector<DistortionScan> window = motion_history(scans.size() - 1);  // before the newest
   const Vector6d var = velocity_change_variance(window);
   p.velocity = s.velocity;
   // Before two earlier poses exist nothing predicts the velocity: leave it to the data.
@@ -111,10 +110,8 @@ void Estimator::Impl::optimize(int k) {
     double velocity_step = 0.0;
     if (motion) {
       WindowScan& s = scans.back();
-      const ScanMotionStep step = refine_scan_motion(matches.factors, w, s.raw, s.times, motion_prior, weight(),
-                                                     point_weight(), robust, w.poses[static_cast<size_t>(kslot)],
-                                                     s.velocity, s.features);
-      velocity_step = step.velocity_step;
+      velocity_step = refine_scan_motion(matches.factors, w, s.raw, s.times, motion_prior, weight(), point_weight(),
+                                         robust, w.poses[static_cast<size_t>(kslot)], s.velocity, s.features);
     }
     Terms terms = make_terms();
     for (const PairFactor& f : matches.factors) terms.factors.push_back(&f);

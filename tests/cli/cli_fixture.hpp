@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "form/scan.hpp"
+#include "run_binary.hpp"
 #include "form_io/kitti_writer.hpp"
 #include "form_io/trajectory_io.hpp"
 #include "form_sim/simulator.hpp"
@@ -24,32 +25,11 @@ namespace form_cli_test {
 
 namespace fs = std::filesystem;
 
-inline std::string slurp(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-struct CliResult {
-  int code = -1;  // exit status; -1 when killed by a signal (a crash)
-  std::string out, err;
-};
+using form_test::slurp;
+using CliResult = form_test::RunResult;
 
 // Runs `form ARGS` with stdout and stderr captured.
-inline CliResult run_form(const std::string& args) {
-  static int counter = 0;  // only the test thread calls this
-  const fs::path base = fs::temp_directory_path() / ("form_cli_test_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
-  const std::string cmd = std::string(FORM_CLI_PATH) + " " + args + " > " + base.string() + ".out 2> " + base.string() + ".err";
-  const int status = std::system(cmd.c_str());
-  CliResult r;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = slurp(base.string() + ".out");
-  r.err = slurp(base.string() + ".err");
-  fs::remove(base.string() + ".out");
-  fs::remove(base.string() + ".err");
-  return r;
-}
+inline CliResult run_form(const std::string& args) { return form_test::run_binary(FORM_CLI_PATH, args, "form_cli_test"); }
 
 // A fresh folder under the temp dir.
 inline fs::path fresh_dir(const std::string& name) {

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <random>
+#include <span>
 
 #include "form/scan_motion.hpp"
 
@@ -45,29 +46,43 @@ Sweep make_sweep(const Pose& X, const Vector6d& v) {
   return s;
 }
 
+struct Fit {
+  Pose pose = Pose::Identity();
+  Vector6d velocity = Vector6d::Zero();
+};
+
+// `iterations` steps from rest at the origin, the map scan at the identity.
+Fit fit(Sweep& s, std::span<const PairFactor> factors, const ScanMotionPrior& prior, double planar_weight,
+        double point_weight, int iterations) {
+  Fit f;
+  deskew(s.raw, s.times, f.velocity, s.query);
+  Window w;
+  w.ids = {0, 1};
+  w.poses = {Pose::Identity(), f.pose};
+  w.features = {&s.map, &s.query};
+  for (int it = 0; it < iterations; ++it) {
+    refine_scan_motion(factors, w, s.raw, s.times, prior, planar_weight, point_weight, RobustLoss{}, f.pose,
+                       f.velocity, s.query);
+  }
+  return f;
+}
+
+ScanMotionPrior unknown() {
+  ScanMotionPrior prior;
+  prior.velocity_sigma.setConstant(1e3);  // nothing known
+  prior.pose_sigma.setConstant(1e3);
+  return prior;
+}
+
 TEST(ScanMotion, RecoversVelocityAndPoseFromADistortedSweep) {
   Vector6d v;
   v << 0.05, -0.1, 0.8, 6.0, 0.5, 0.2;  // a turning car: 0.8 rad/s yaw, 6 m/s
   const Pose X = retract(Pose::Identity(), (Vector6d() << 0.01, 0.02, 0.1, 0.4, -0.2, 0.1).finished());
   Sweep s = make_sweep(X, v);
-  // Times are float in the scan: use the stored ones for the truth as well.
-  Window w;
-  w.ids = {0, 1};
-  Pose pose = Pose::Identity();  // start at rest, at the origin
-  Vector6d velocity = Vector6d::Zero();
-  deskew(s.raw, s.times, velocity, s.query);
-  w.poses = {Pose::Identity(), pose};
-  w.features = {&s.map, &s.query};
-  ScanMotionPrior prior;
-  prior.velocity_sigma.setConstant(1e3);  // nothing known
-  prior.pose_sigma.setConstant(1e3);
-  for (int it = 0; it < 15; ++it) {
-    refine_scan_motion({&s.factor, 1}, w, s.raw, s.times, prior, 1.0 / (0.1 * 0.1), 1.0, RobustLoss{}, pose, velocity,
-                       s.query);
-  }
-  EXPECT_LT((velocity - v).head<3>().norm(), 1e-3) << velocity.transpose();
-  EXPECT_LT((velocity - v).tail<3>().norm(), 1e-2) << velocity.transpose();
-  EXPECT_LT(local(pose, X).norm(), 1e-4);
+  const Fit f = fit(s, {&s.factor, 1}, unknown(), 1.0 / (0.1 * 0.1), 1.0, 15);
+  EXPECT_LT((f.velocity - v).head<3>().norm(), 1e-3) << f.velocity.transpose();
+  EXPECT_LT((f.velocity - v).tail<3>().norm(), 1e-2) << f.velocity.transpose();
+  EXPECT_LT(local(f.pose, X).norm(), 1e-4);
 }
 
 TEST(ScanMotion, ManyFactorsMixingPlanarAndPointMatches) {
@@ -89,42 +104,21 @@ TEST(ScanMotion, ManyFactorsMixingPlanarAndPointMatches) {
     if (i % 94 == 93) factors.back().point.push_back(s.factor.planar[i]);
     else factors.back().planar.push_back(s.factor.planar[i]);
   }
-  Window w;
-  w.ids = {0, 1};
-  Pose pose = Pose::Identity();
-  Vector6d velocity = Vector6d::Zero();
-  deskew(s.raw, s.times, velocity, s.query);
-  w.poses = {Pose::Identity(), pose};
-  w.features = {&s.map, &s.query};
-  ScanMotionPrior prior;
-  prior.velocity_sigma.setConstant(1e3);
-  prior.pose_sigma.setConstant(1e3);
-  for (int it = 0; it < 15; ++it) {
-    refine_scan_motion(factors, w, s.raw, s.times, prior, 100.0, 100.0, RobustLoss{}, pose, velocity, s.query);
-  }
-  EXPECT_LT((velocity - v).norm(), 1e-2) << velocity.transpose();
-  EXPECT_LT(local(pose, X).norm(), 1e-4);
+  const Fit f = fit(s, factors, unknown(), 100.0, 100.0, 15);
+  EXPECT_LT((f.velocity - v).norm(), 1e-2) << f.velocity.transpose();
+  EXPECT_LT(local(f.pose, X).norm(), 1e-4);
 }
 
 TEST(ScanMotion, TightPriorHoldsThePredictedVelocity) {
   Vector6d v = Vector6d::Zero();
   v(3) = 5.0;
   Sweep s = make_sweep(Pose::Identity(), v);
-  Window w;
-  w.ids = {0, 1};
-  Pose pose = Pose::Identity();
-  Vector6d velocity = Vector6d::Zero();
-  deskew(s.raw, s.times, velocity, s.query);
-  w.poses = {Pose::Identity(), pose};
-  w.features = {&s.map, &s.query};
   ScanMotionPrior prior;  // predicted: at rest, certain
   prior.velocity_sigma.setConstant(1e-9);
-  for (int it = 0; it < 5; ++it) {
-    refine_scan_motion({&s.factor, 1}, w, s.raw, s.times, prior, 100.0, 1.0, RobustLoss{}, pose, velocity, s.query);
-  }
-  EXPECT_LT(velocity.norm(), 1e-6);
+  const Fit f = fit(s, {&s.factor, 1}, prior, 100.0, 1.0, 5);
+  EXPECT_LT(f.velocity.norm(), 1e-6);
   // The pose then absorbs the mean distortion: half a sweep of 5 m/s forward.
-  EXPECT_NEAR(pose.translation().x(), 0.25, 0.05);
+  EXPECT_NEAR(f.pose.translation().x(), 0.25, 0.05);
 }
 
 }  // namespace
