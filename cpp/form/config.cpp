@@ -26,6 +26,8 @@ void validate(const Config& c) {
   require(std::isfinite(c.new_pose_threshold) && c.new_pose_threshold >= 0, "new_pose_threshold", "must be >= 0");
   require(c.max_num_rematches >= 1, "max_num_rematches", "must be >= 1");
   require(std::isfinite(c.feature_sigma) && c.feature_sigma > 0, "feature_sigma", "must be > 0");
+  require(std::isfinite(c.scan_velocity_gate_deg) && c.scan_velocity_gate_deg >= 0, "scan_velocity_gate_deg",
+          "must be >= 0 (0 = every scan)");
   require(std::isfinite(c.point_sigma) && c.point_sigma > 0, "point_sigma", "must be > 0");
   require(std::isfinite(c.first_pose_sigma) && c.first_pose_sigma > 0, "first_pose_sigma", "must be > 0");
   require(std::isfinite(c.prediction_sigma) && c.prediction_sigma >= 0, "prediction_sigma", "must be >= 0 (0 = off)");

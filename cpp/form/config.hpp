@@ -28,10 +28,15 @@ struct Config {
   // fast motion on every simulated scene but the bumpiest (README, measurements).
   bool deskew = true;
   // Estimate the newest scan's velocity from its own distortion, jointly with its pose
-  // (scan_motion.hpp), instead of taking the previous sweeps' velocity. Off by default:
-  // measured, smoothed RTE_1 3-8x lower on handheld (OS1-64) and ATV (HDL-64) motion, but
-  // up to 2x higher on a VLP-16 car and in a corridor, and slower (README, deskew).
-  bool estimate_scan_velocity = false;
+  // (scan_motion.hpp), instead of taking the previous sweeps' velocity. On by default with
+  // the gate below: measured, smoothed RTE_1 2.6-12x lower on handheld and ATV motion, and
+  // car drives unchanged (the gate keeps their prediction; README, deskew).
+  bool estimate_scan_velocity = true;
+  // ... only for scans whose angular velocity changes quickly: the window's RMS change per
+  // sweep (the velocity prior's sigma) over this [deg/s] (0 = every scan). Measured, it
+  // splits car drives (1.1-3.3 deg/s) from walks and ATV rides (5-43 deg/s), and the
+  // estimate only helps the latter (README, deskew).
+  double scan_velocity_gate_deg = 4.0;
 
   // --- Sensor ---
   double min_range = 1.0;    // [m], returns closer than this are invalid

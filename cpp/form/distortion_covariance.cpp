@@ -38,4 +38,13 @@ Matrix6d distortion_covariance(const std::vector<DistortionScan>& scans) {
   return D;
 }
 
+Matrix6d estimated_distortion_covariance(const std::vector<Vector6d>& squared_nu) {
+  Matrix6d D = Matrix6d::Zero();
+  if (squared_nu.empty()) return D;
+  Vector6d sum = Vector6d::Zero();
+  for (const Vector6d& s : squared_nu) sum += s;
+  D.diagonal() = kLagged * sum / static_cast<double>(squared_nu.size());
+  return D;
+}
+
 }  // namespace form

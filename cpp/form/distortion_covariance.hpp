@@ -42,4 +42,11 @@ Vector6d velocity_change_variance(const std::vector<DistortionScan>& scans);
 // D, the covariance of every window scan's distortion offset: diag(E[nu^2]) / 4.
 Matrix6d distortion_covariance(const std::vector<DistortionScan>& scans);
 
+// The same for scans whose velocity was estimated from their own distortion
+// (estimate_scan_velocity): nu is then the estimate's error, measured once the next pose is
+// known as (estimate - chord to the next pose) times the sweep time (`squared_nu`, one per
+// such scan, per component). The chord's own error is in it too, so this errs on the safe
+// side. D = diag(mean squared_nu) / 4; zero when there is none.
+Matrix6d estimated_distortion_covariance(const std::vector<Vector6d>& squared_nu);
+
 }  // namespace form

@@ -52,6 +52,8 @@ struct ScanStats {
   bool lm_budget_cap = false;     // the full solve was limited to one LM iteration
   bool late = false;              // ms_total exceeded the budget
   double ms_covariance = 0;  // part of ms_total; 0 unless Config::compute_covariance
+  // Config::estimate_scan_velocity: this scan's velocity was estimated (the gate was open).
+  bool velocity_estimated = false;
 };
 
 class Estimator {

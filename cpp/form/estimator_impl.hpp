@@ -45,6 +45,9 @@ struct WindowScan {
   FeatureTimes times;
   Vector6d velocity = Vector6d::Zero();  // body velocity over the sweep
   bool velocity_estimated = false;       // from the scan's own distortion (scan_motion.hpp)
+  // ((estimate - chord to the next pose) * sweep time)^2 once the next pose is known, for
+  // the covariance (estimated_distortion_covariance); negative before.
+  Vector6d velocity_check = Vector6d::Constant(-1.0);
   std::vector<int> planar_in_map;
   std::vector<int> point_in_map;
   Matrix6d covariance = Matrix6d::Zero();  // at the last full solve it was free in (compute_covariance)
@@ -161,10 +164,19 @@ struct Estimator::Impl {
     for (size_t i = scans.size() > kRepaired ? scans.size() - kRepaired : 0; i < scans.size(); ++i) {
       WindowScan& s = scans[i];
       if (!s.deskewed()) continue;
-      // An estimated velocity is the scan's own; the chords of the poses only average it
-      // (measured: repairing it with the chord to the next pose lost accuracy on handheld).
-      if (s.velocity_estimated) continue;
-      if (i + 1 < scans.size() && scans[i + 1].id == s.id + 1) {
+      const bool forward = i + 1 < scans.size() && scans[i + 1].id == s.id + 1;
+      if (s.velocity_estimated) {
+        // An estimated velocity is the scan's own; the chords of the poses only average it
+        // (measured: repairing it with the chord to the next pose lost accuracy on handheld).
+        // The chord still checks it, for the covariance.
+        if (forward && s.velocity_check[0] < 0) {
+          const double T = scans[i + 1].stamp - s.stamp;
+          s.velocity_check =
+              ((s.velocity - velocity_between(s.pose, s.stamp, scans[i + 1].pose, scans[i + 1].stamp)) * T).cwiseAbs2();
+        }
+        continue;
+      }
+      if (forward) {
         s.velocity = velocity_between(s.pose, s.stamp, scans[i + 1].pose, scans[i + 1].stamp);
       } else if (i > 0 && scans[i - 1].id == s.id - 1) {
         s.velocity = velocity_between(scans[i - 1].pose, scans[i - 1].stamp, s.pose, s.stamp);
@@ -229,6 +241,7 @@ struct Estimator::Impl {
   }
   LinearTerm prediction_prior(int k, const Pose& predicted) const;
   ScanMotionPrior scan_motion_prior() const;
+  bool velocity_gate_open(const ScanMotionPrior& prior) const;
   void optimize(int k);  // Sec. III-B, window_solve.cpp
   void update_covariance(const DenseSystem& sys, const Window& w, const std::vector<char>& variable,
                          const std::vector<const LinearTerm*>& priors);

@@ -56,11 +56,18 @@ void Estimator::Impl::update_covariance(const DenseSystem& sys, const Window& w,
     const double k = spread > 0 ? 1.0 / (spread * spread) : 1.0;
     const Eigen::MatrixXd Hs = sys.H + (k - 1.0) * F;  // the priors, plus F rescaled
     F *= k;
-    // The lagged-deskew model also for scans whose velocity was estimated
-    // (estimate_scan_velocity): an upper bound there (measured, README: conservative). The
-    // estimate's own posterior treats the residuals as independent, like the information,
-    // and was overconfident 10x-500x.
-    std::vector<Matrix6d> D(slots.size(), distortion_covariance(motion_history(scans.size())));
+    // Scans deskewed with the previous sweeps' velocity: the lagged model; scans whose
+    // velocity was estimated (estimate_scan_velocity): its error as checked against the
+    // chords (measured, README: the lagged model there was conservative, rel1 NEES 1.0-3.6;
+    // the estimate's own posterior treats the residuals as independent, like the
+    // information, and was overconfident 10x-500x).
+    const Matrix6d lagged = distortion_covariance(motion_history(scans.size()));
+    std::vector<Vector6d> checks;
+    for (const WindowScan& s : scans)
+      if (s.velocity_estimated && s.velocity_check[0] >= 0) checks.push_back(s.velocity_check);
+    const Matrix6d estimated = checks.empty() ? lagged : estimated_distortion_covariance(checks);
+    std::vector<Matrix6d> D;
+    for (int s : slots) D.push_back(scans[static_cast<size_t>(s)].velocity_estimated ? estimated : lagged);
     conditional = WindowCovariance(select(Hs), select(F), std::move(D), ids, config.covariance_scale);
   }
   if (held) {

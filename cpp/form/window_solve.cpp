@@ -59,6 +59,14 @@ ScanMotionPrior Estimator::Impl::scan_motion_prior() const {
   return p;
 }
 
+// Whether the newest scan's velocity is worth estimating: only when the angular velocity
+// changes quickly (the prior's RMS change per sweep over Config::scan_velocity_gate_deg).
+// Where it does not (cars) the previous sweeps' velocity, repaired with the chord to the
+// next pose, is better than the scan's own estimate (measured, README: deskew).
+bool Estimator::Impl::velocity_gate_open(const ScanMotionPrior& prior) const {
+  return prior.velocity_sigma.head<3>().norm() > config.scan_velocity_gate_deg * std::numbers::pi / 180.0;
+}
+
 // Sec. III-B: ICP iterations on the semi-linearized window, then the full solve.
 void Estimator::Impl::optimize(int k) {
   const int kslot = static_cast<int>(scans.size()) - 1;
@@ -95,9 +103,10 @@ void Estimator::Impl::optimize(int k) {
   std::array<Pose, kCycleMemory> seen;
   int num_seen = 0;
   // From the third scan on: before, the pose itself is predicted from rest.
-  const bool motion = config.estimate_scan_velocity && scans.back().deskewed() && k >= 2 && kslot >= 2;
+  bool motion = config.estimate_scan_velocity && scans.back().deskewed() && k >= 2 && kslot >= 2;
   const ScanMotionPrior motion_prior = motion ? scan_motion_prior() : ScanMotionPrior{};
-  if (motion) scans.back().velocity_estimated = true;
+  motion = motion && velocity_gate_open(motion_prior);
+  scans.back().velocity_estimated = stats.velocity_estimated = motion;
   for (int it = 0; it < config.max_num_rematches; ++it) {
     auto t0 = Clock::now();
     const auto t_iteration = t0;

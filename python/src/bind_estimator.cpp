@@ -77,6 +77,7 @@ pyb::dict stats_dict(const ScanStats& s) {
   d["late"] = s.late;
   d["lm_budget_cap"] = s.lm_budget_cap;
   d["ms_covariance"] = s.ms_covariance;
+  d["velocity_estimated"] = s.velocity_estimated;
   return d;
 }
 
@@ -128,6 +129,7 @@ void bind_results(pyb::module_& m) {
       .def_readonly("late", &ScanStats::late, "ms_total exceeded time_budget_ms")
       .def_readonly("lm_budget_cap", &ScanStats::lm_budget_cap, "full solve limited to one LM iteration (time budget)")
       .def_readonly("ms_covariance", &ScanStats::ms_covariance)
+      .def_readonly("velocity_estimated", &ScanStats::velocity_estimated, "velocity estimated from the scan's distortion (estimate_scan_velocity, gate open)")
       .def("to_dict", &stats_dict)
       .def("__repr__", [](const ScanStats& s) {
         return "form.ScanStats(scan=" + std::to_string(s.scan) + ", planar=" + std::to_string(s.planar_features) +

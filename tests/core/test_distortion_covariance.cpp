@@ -91,5 +91,18 @@ TEST(DistortionCovariance, ConsiderCovarianceIsTheExplicitFormula) {
   EXPECT_THROW(WindowCovariance(H, Eigen::MatrixXd::Zero(6, 6), D, {2, 3, 7}), Error);
 }
 
+// Estimated velocities: D = diag(mean of the squared checks) / 4, by hand.
+TEST(DistortionCovariance, EstimatedVelocityFromChordChecks) {
+  Vector6d a, b;
+  a << 0.01, 0.04, 0.09, 1.0, 0.0, 4.0;
+  b << 0.03, 0.00, 0.01, 3.0, 2.0, 0.0;
+  const Matrix6d D = estimated_distortion_covariance({a, b});
+  Vector6d expected;
+  expected << 0.005, 0.005, 0.0125, 0.5, 0.25, 0.5;
+  EXPECT_TRUE(D.diagonal().isApprox(expected, 1e-12)) << D.diagonal().transpose();
+  EXPECT_EQ((D - Matrix6d(D.diagonal().asDiagonal())).norm(), 0.0);
+  EXPECT_EQ(estimated_distortion_covariance({}).norm(), 0.0);
+}
+
 }  // namespace
 }  // namespace form

@@ -1,7 +1,7 @@
 // estimate_scan_velocity on a simulated handheld walk (OS1-64): the newest scan's velocity
 // from its own distortion instead of the previous sweeps' makes the smoothed trajectory
-// more accurate (measured 10 s, 3 seeds: smoothed RTE_1 2.6-3.5x lower; README). Off by
-// default: it loses on a VLP-16 car and in a corridor.
+// more accurate (measured 10 s, 3 seeds: smoothed RTE_1 2.6-3.5x lower; README). Its gate
+// (scan_velocity_gate) keeps the previous sweeps' velocity where it is good: a car.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -15,14 +15,16 @@ namespace form {
 namespace {
 
 // RMS of the scan-to-scan position error of the smoothed poses [m].
-double step_error(const Config& c, const sim::Simulator& s) {
+double step_error(const Config& c, const sim::Simulator& s, double* estimated_share = nullptr) {
   Estimator est(c);
+  int estimated = 0;
   std::vector<Pose> gt;
   std::map<int, Pose> smoothed;  // by scan: keyscans leave the window late
   for (int i = 0; i < s.num_scans(); ++i) {
     const sim::SimScan scan = s.scan(i);
     gt.push_back(scan.pose);
     est.register_scan(scan.scan, scan.stamp);
+    estimated += est.last_stats().velocity_estimated ? 1 : 0;
     for (const SmoothedPose& p : est.pop_smoothed()) smoothed[p.scan] = p.pose;
   }
   for (const SmoothedPose& p : est.window_poses()) smoothed[p.scan] = p.pose;  // as smoothed so far
@@ -32,6 +34,7 @@ double step_error(const Config& c, const sim::Simulator& s) {
                    (smoothed.at(i - 1).inverse() * smoothed.at(i));
     sum += e.translation().squaredNorm();
   }
+  if (estimated_share) *estimated_share = static_cast<double>(estimated) / s.num_scans();
   return std::sqrt(sum / (s.num_scans() - 1));
 }
 
@@ -42,14 +45,40 @@ TEST(ScanVelocityOnSimulation, HandheldWalkIsMoreAccurate) {
   o.motion = "handheld";
   o.duration = 4.0;
   const sim::Simulator s(o);
-  Config off;
-  off.num_threads = 1;
-  Config on = off;
-  on.estimate_scan_velocity = true;
-  const double e_off = step_error(off, s), e_on = step_error(on, s);
-  std::printf("campus/os1-64/handheld 4 s, scan-to-scan error: previous velocity %.4f m, estimated %.4f m\n", e_off,
-              e_on);
-  EXPECT_LT(e_on, 0.7 * e_off);  // measured 0.0088 against 0.0136 m
+  Config on;  // the default: estimated, behind the gate
+  on.num_threads = 1;
+  Config off = on;
+  off.estimate_scan_velocity = false;
+  double share = 0;
+  const double e_off = step_error(off, s), e_on = step_error(on, s, &share);
+  std::printf("campus/os1-64/handheld 4 s, scan-to-scan error: previous velocity %.4f m, estimated %.4f m (%.0f%% of scans)\n",
+              e_off, e_on, 100 * share);
+  EXPECT_LT(e_on, 0.7 * e_off);  // measured 0.0092 against 0.0136 m
+  EXPECT_GT(share, 0.9);         // all but the first two scans
+}
+
+// A car's previous sweeps' velocity is good to a few centimetres of deskew error (measured
+// 0.009-0.014 m RMS on urban/hdl64): the gate stays shut after the start.
+TEST(ScanVelocityOnSimulation, GateKeepsTheCarsPrediction) {
+  sim::SimOptions o;
+  o.scene = "urban";
+  o.sensor = "hdl64";
+  o.motion = "car";
+  o.duration = 3.0;
+  const sim::Simulator s(o);
+  Config on;  // the default: estimated, behind the gate
+  on.num_threads = 1;
+  Config off = on;
+  off.estimate_scan_velocity = false;
+  double share = 1;
+  const double e_off = step_error(off, s), e_on = step_error(on, s, &share);
+  std::printf("urban/hdl64/car 3 s: %.0f%% of scans estimated, error %.4f m (off %.4f m)\n", 100 * share, e_on, e_off);
+  EXPECT_LT(share, 0.1);
+  Config always = on;
+  always.scan_velocity_gate_deg = 0;
+  double all = 0;
+  step_error(always, s, &all);
+  EXPECT_GT(all, 0.9);  // the gate, not something else, decides
 }
 
 }  // namespace
