@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <string>
+#include <utility>
 
 #include "form/error.hpp"
 
@@ -38,6 +39,10 @@ void validate(const Config& c) {
           "robust_kernel", "must be one of none, huber, cauchy, geman_mcclure");
   require(std::isfinite(c.robust_scale) && c.robust_scale >= 0, "robust_scale", "must be >= 0 (0 = automatic)");
   require(std::isfinite(c.covariance_scale) && c.covariance_scale > 0, "covariance_scale", "must be > 0");
+  for (const auto& [v, name] : {std::pair{c.drift_sigma, "drift_sigma"}, std::pair{c.drift_sigma_deg, "drift_sigma_deg"},
+                                std::pair{c.drift_turn_sigma, "drift_turn_sigma"},
+                                std::pair{c.drift_turn_sigma_deg, "drift_turn_sigma_deg"}})
+    require(std::isfinite(v) && v >= 0, name, "must be >= 0 (0 = off)");
   require(c.max_lm_iterations >= 1, "max_lm_iterations", "must be >= 1");
   require(c.max_num_keyscans >= 1, "max_num_keyscans", "must be >= 1");
   require(c.max_num_recent_scans >= 1, "max_num_recent_scans", "must be >= 1");

@@ -69,6 +69,16 @@ struct Config {
   bool calibrated_covariance = true;
   // Multiplies every covariance (a user-side correction; 1 = as modelled).
   double covariance_scale = 1.0;
+  // Drift added to the absolute covariances with calibrated_covariance (not to the relative
+  // ones; drift.hpp): a random walk whose sigma after 1 m travelled is drift_sigma [m]
+  // (position) and drift_sigma_deg [deg] (rotation), and after 1 rad turned
+  // drift_turn_sigma [m] and drift_turn_sigma_deg [deg]; the variances add up along the
+  // run. Defaults measured on four simulated scenes x 3 seeds: driven by the turning alone
+  // (README, "Covariances"); all 0 = no drift.
+  double drift_sigma = 0.0;
+  double drift_sigma_deg = 0.0;
+  double drift_turn_sigma = 0.075;
+  double drift_turn_sigma_deg = 0.43;
 
   // --- Robust matching (beyond the paper) ---
   // Kernel on every match residual, in the ICP solves and the full solve (robust_kernel.hpp).

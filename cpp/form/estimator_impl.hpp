@@ -48,6 +48,7 @@ struct WindowScan {
   std::vector<int> planar_in_map;
   std::vector<int> point_in_map;
   Matrix6d covariance = Matrix6d::Zero();  // at the last full solve it was free in (compute_covariance)
+  double path_distance = -1.0, path_turn = 0.0;  // along the run, for the drift (drift.hpp); -1: not yet
   bool deskewed() const { return !times.empty(); }
 };
 

@@ -1,6 +1,7 @@
 // The covariances of the window after the full solve (beyond the paper; README,
 // "Covariances"): calibrated information, the distortion consider term, the held pose.
 #include "form/distortion_covariance.hpp"
+#include "form/drift.hpp"
 #include "form/estimator_impl.hpp"
 
 namespace form {
@@ -68,10 +69,27 @@ void Estimator::Impl::update_covariance(const DenseSystem& sys, const Window& w,
   } else {
     cov = AnchoredCovariance(std::move(conditional));
   }
-  // Each covariance at this step; the oldest keeps its own for when it is held.
+  // Each covariance at this step; the oldest keeps its own for when it is held. The
+  // absolute ones also get the drift from the held pose along the window (drift.hpp), which
+  // the held pose's own covariance already holds up to it: the joint covariance, and so
+  // relative_covariance, stays without it.
   const Eigen::MatrixXd all = cov.joint(ids);
+  std::vector<PathPose> path(scans.size());
+  for (size_t s = 0; s < scans.size(); ++s) {
+    WindowScan& x = scans[s];
+    if (x.path_distance < 0) {  // the newest: its step from the previous window scan
+      const PathPose p = s == 0 ? PathPose{w.poses[s]} : path_step(path[s - 1], w.poses[s]);
+      x.path_distance = p.distance;
+      x.path_turn = p.turn;
+    }
+    path[s] = {w.poses[s], x.path_distance, x.path_turn};
+  }
+  const DriftRates rates = drift_rates(config);
+  const std::vector<Matrix6d> drift =
+      held && config.calibrated_covariance && !rates.zero() ? drift_along(path, rates) : std::vector<Matrix6d>(scans.size(), Matrix6d::Zero());
   for (size_t i = 0; i < slots.size(); ++i) {
-    scans[static_cast<size_t>(slots[i])].covariance = all.block<6, 6>(6 * static_cast<int>(i), 6 * static_cast<int>(i));
+    const size_t s = static_cast<size_t>(slots[i]);
+    scans[s].covariance = all.block<6, 6>(6 * static_cast<int>(i), 6 * static_cast<int>(i)) + drift[s];
   }
   stats.ms_covariance = ms_since(t0);
 }

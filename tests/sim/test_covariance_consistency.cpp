@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cstdio>
 #include <cstdlib>
 #include <ostream>
@@ -43,23 +44,78 @@ double block_nees(const Vector6d& e, const Matrix6d& P, int b) {
   return x.dot(P.block<3, 3>(b, b).ldlt().solve(x));
 }
 
-Nees measure(const sim::SimOptions& o, const Config& c) {
+// FORM_NEES_DUMP (measurement of drift models): per absolute pose the error, its covariance
+// and drift bases along the causal estimates, unit rates, for offline fitting.
+constexpr int kBases = 10;
+using Bases = std::array<Matrix6d, kBases>;
+struct DumpChain {
+  Bases B = [] {
+    Bases b;
+    b.fill(Matrix6d::Zero());
+    return b;
+  }();
+  Eigen::Matrix<double, 6, 3> Lp = Eigen::Matrix<double, 6, 3>::Zero(), Lr = Eigen::Matrix<double, 6, 3>::Zero(),
+                              Lt = Eigen::Matrix<double, 6, 3>::Zero();
+  void step(const Pose& rel, const Matrix6d& step_cov) {
+    const Matrix6d J = carry_jacobian(rel);
+    const double d = rel.translation().norm(), a = so3_log(rel.linear()).norm();
+    for (Matrix6d& b : B) b = J * b * J.transpose();
+    B[0].diagonal().tail<3>().array() += d;  // random walk: position variance per metre
+    B[1].diagonal().head<3>().array() += d;  // rotation variance per metre
+    B[2].diagonal().head<3>().array() += a;  // rotation variance per radian
+    B[3].diagonal().tail<3>().array() += 1;  // per scan: position
+    B[4].diagonal().head<3>().array() += 1;  // per scan: rotation
+    Lp = J * Lp;
+    Lr = J * Lr;
+    Lp.bottomRows<3>().diagonal().array() += d;  // systematic: position error per metre
+    Lr.topRows<3>().diagonal().array() += d;     // rotation error per metre
+    B[5] = Lp * Lp.transpose();
+    B[6] = Lr * Lr.transpose();
+    B[7] += step_cov;                        // shaped like the step's own (relative) covariance
+    B[8].diagonal().tail<3>().array() += a;  // random walk: position variance per radian
+    Lt = J * Lt;
+    Lt.bottomRows<3>().diagonal().array() += 1;  // systematic: position error per scan
+    B[9] = Lt * Lt.transpose();
+  }
+};
+void dump_row(std::FILE* f, const std::string& name, const char* kind, int scan, const Vector6d& e, const Matrix6d& P,
+              const Bases& B) {
+  if (!f) return;
+  std::fprintf(f, "%s %s %d", name.c_str(), kind, scan);
+  for (int i = 0; i < 6; ++i) std::fprintf(f, " %.9g", e[i]);
+  for (int i = 0; i < 36; ++i) std::fprintf(f, " %.9g", P.data()[i]);
+  for (const Matrix6d& b : B)
+    for (int i = 0; i < 36; ++i) std::fprintf(f, " %.9g", b.data()[i]);
+  std::fprintf(f, "\n");
+}
+
+Nees measure(const sim::SimOptions& o, const Config& c, std::FILE* dump = nullptr, const std::string& name = "") {
   const sim::Simulator s(o);
   Estimator est(c);
-  std::vector<Pose> gt;
+  std::vector<Pose> gt, causal;
+  std::vector<Bases> bases;
+  DumpChain chain;
   Nees out;
   for (int i = 0; i < s.num_scans(); ++i) {
     const sim::SimScan scan = s.scan(i);
     gt.push_back(scan.pose);
     const Pose X = est.register_scan(scan.scan, scan.stamp);
+    if (i > 0) chain.step(causal.back().inverse() * X, est.relative_covariance(i - 1));
+    causal.push_back(X);
+    bases.push_back(chain.B);
     if (i > 0) {
       const Matrix6d& P = est.current_covariance();
       out.causal.v.push_back(nees(scan.pose, X, P));
       out.causal_rot.v.push_back(block_nees(local(X, scan.pose), P, 0));
       out.causal_pos.v.push_back(block_nees(local(X, scan.pose), P, 3));
+      dump_row(dump, name, "causal", i, local(X, scan.pose), P, chain.B);
     }
-    for (const SmoothedPose& p : est.pop_smoothed())
-      if (p.scan > 0) out.smoothed.v.push_back(nees(gt[static_cast<size_t>(p.scan)], p.pose, p.covariance));
+    for (const SmoothedPose& p : est.pop_smoothed()) {
+      if (p.scan <= 0) continue;
+      out.smoothed.v.push_back(nees(gt[static_cast<size_t>(p.scan)], p.pose, p.covariance));
+      dump_row(dump, name, "smoothed", p.scan, local(p.pose, gt[static_cast<size_t>(p.scan)]), p.covariance,
+               bases[static_cast<size_t>(p.scan)]);
+    }
     const std::vector<SmoothedPose> w = est.window_poses();
     out.matches.v.push_back(est.last_stats().planar_matches + est.last_stats().point_matches);
     for (int lag : {1, 5}) {
@@ -147,16 +203,24 @@ TEST(CovarianceConsistency, DISABLED_Table) {
   Config c;
   c.compute_covariance = true;
   c.calibrated_covariance = std::getenv("FORM_NEES_RAW") == nullptr;  // FORM_NEES_RAW: the information alone
+  // FORM_NEES_DRIFT="drift_sigma,drift_sigma_deg,drift_turn_sigma,drift_turn_sigma_deg" ("0,0,0,0": none).
+  if (const char* d = std::getenv("FORM_NEES_DRIFT")) {
+    if (std::sscanf(d, "%lf,%lf,%lf,%lf", &c.drift_sigma, &c.drift_sigma_deg, &c.drift_turn_sigma,
+                    &c.drift_turn_sigma_deg) != 4)
+      FAIL() << "FORM_NEES_DRIFT: four comma-separated numbers";
+  }
   const double d = std::getenv("FORM_NEES_DURATION") ? std::atof(std::getenv("FORM_NEES_DURATION")) : 10.0;
   const int seeds = std::getenv("FORM_NEES_SEEDS") ? std::atoi(std::getenv("FORM_NEES_SEEDS")) : 2;
+  std::FILE* dump = std::getenv("FORM_NEES_DUMP") ? std::fopen(std::getenv("FORM_NEES_DUMP"), "w") : nullptr;
   for (unsigned seed = 1; seed <= static_cast<unsigned>(seeds); ++seed) {
     for (const auto& [sc, sensor, motion] : {std::tuple{"urban", "vlp16", "car"}, std::tuple{"campus", "os1-64", "handheld"},
                                              std::tuple{"corridor", "os0-128", "handheld"}, std::tuple{"forest", "hdl64", "atv"}}) {
       const std::string name = std::string(sc) + "/" + sensor + "/" + motion + "/s" + std::to_string(seed);
-      print(name, measure(scene(sc, sensor, motion, d, seed), c));
+      print(name, measure(scene(sc, sensor, motion, d, seed), c, dump, name));
       std::fflush(stdout);
     }
   }
+  if (dump) std::fclose(dump);
 }
 
 }  // namespace
