@@ -198,6 +198,46 @@ INSTANTIATE_TEST_SUITE_P(Motions, Consistency,
                                            Case{"forest", "hdl64", "atv"}),
                          [](const auto& info) { return std::string(info.param.motion); });
 
+// Absolute poses against ground truth with the drift model (drift.hpp, defaults). Without
+// it the absolute covariance only composes the per-scan information and is overconfident
+// where small systematic errors add up. Measured (5 s): urban/vlp16/car seed 2: causal mean
+// 6.7 with drift, 16.8 without; campus/os1-64/handheld seed 1: 3.4 and 22.1 (README). The
+// band is 6 / 4 to 6 x 2.5; the car's first seed drifts so little that it is inside the
+// band without the model too (5.3; 2.1 with it), so this car case is its second seed.
+struct AbsCase {
+  const char *scene, *sensor, *motion;
+  unsigned seed;
+};
+void PrintTo(const AbsCase& c, std::ostream* os) { *os << c.scene << "/" << c.sensor << "/" << c.motion << "/s" << c.seed; }
+class AbsoluteConsistency : public ::testing::TestWithParam<AbsCase> {};
+
+TEST_P(AbsoluteConsistency, AbsolutePoseNeesWithDriftHasTheChiSquareMean) {
+  const AbsCase& k = GetParam();
+  Config c;
+  c.compute_covariance = true;
+  const sim::SimOptions o = scene(k.scene, k.sensor, k.motion, 5.0, k.seed);
+  const std::string name = std::string(k.scene) + "/" + k.sensor + "/" + k.motion + "/s" + std::to_string(k.seed) + "/5s";
+  const Nees n = measure(o, c);
+  print(name, n);
+  ASSERT_GT(n.causal.v.size(), 45u);
+  EXPECT_GT(n.causal.mean(), 6.0 / 4);
+  EXPECT_LT(n.causal.mean(), 6.0 * 2.5);
+  EXPECT_GT(n.smoothed.mean(), 6.0 / 4 / 2);  // smoothed poses are more accurate, same drift
+  EXPECT_LT(n.smoothed.mean(), 6.0 * 2.5);
+  Config none = c;
+  none.drift_sigma = none.drift_sigma_deg = none.drift_turn_sigma = none.drift_turn_sigma_deg = 0.0;
+  const Nees r = measure(o, none);
+  print(name + " no drift", r);
+  EXPECT_GT(r.causal.mean(), 6.0 * 2.5);
+  // The relative covariances do not change (the drift is in the absolute ones only).
+  EXPECT_DOUBLE_EQ(r.rel1.mean(), n.rel1.mean());
+  EXPECT_DOUBLE_EQ(r.rel5.mean(), n.rel5.mean());
+}
+
+INSTANTIATE_TEST_SUITE_P(Motions, AbsoluteConsistency,
+                         ::testing::Values(AbsCase{"urban", "vlp16", "car", 2}, AbsCase{"campus", "os1-64", "handheld", 1}),
+                         [](const auto& info) { return std::string(info.param.motion); });
+
 // The measurement behind the README table (slow: run with --gtest_also_run_disabled_tests).
 TEST(CovarianceConsistency, DISABLED_Table) {
   Config c;
