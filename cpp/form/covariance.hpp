@@ -53,7 +53,8 @@ class WindowCovariance {
 // the others' covariance given the held pose (a WindowCovariance over them) plus the held
 // pose's own covariance carried rigidly to each of them. The held pose's covariance is the
 // one it had before it became the oldest, so the absolute uncertainty accumulates along
-// the run like the composition of its relative steps. Without a held pose (the first
+// the run like the composition of its relative steps. (The estimator adds the drift of
+// drift.hpp to the absolute marginals only, not to this joint covariance.) Without a held pose (the first
 // scan, the filtering ablation) it is the WindowCovariance itself.
 class AnchoredCovariance {
  public:

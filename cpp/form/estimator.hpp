@@ -72,7 +72,8 @@ class Estimator {
   // full solve: 6x6, of the right increment [omega; v] of lie.hpp (rotation [rad] about
   // the pose's own sensor axes, then position [m] in those axes; truth = retract(pose, d)),
   // relative to the world frame fixed by the first pose. With disable_smoothing it is
-  // conditional on the other (fixed) window poses. Throws form::Error when not computed.
+  // conditional on the other (fixed) window poses. Includes the drift of Config::drift_*
+  // (drift.hpp; relative_covariance does not). Throws form::Error when not computed.
   const Matrix6d& current_covariance() const;
   // Covariance of local(X_scan, X_current), the current pose relative to window scan
   // `scan`, same convention (from the joint covariance; with disable_smoothing the other
