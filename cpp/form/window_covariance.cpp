@@ -84,9 +84,11 @@ void Estimator::Impl::update_covariance(const DenseSystem& sys, const Window& w,
     }
     path[s] = {w.poses[s], x.path_distance, x.path_turn};
   }
+  // No drift without a held pose (the first scan; disable_smoothing, whose covariance is
+  // conditional on the fixed poses) or with the information alone.
   const DriftRates rates = drift_rates(config);
-  const std::vector<Matrix6d> drift =
-      held && config.calibrated_covariance && !rates.zero() ? drift_along(path, rates) : std::vector<Matrix6d>(scans.size(), Matrix6d::Zero());
+  const bool drifts = held && config.calibrated_covariance && !rates.zero();
+  const std::vector<Matrix6d> drift = drifts ? drift_along(path, rates) : std::vector<Matrix6d>(scans.size(), Matrix6d::Zero());
   for (size_t i = 0; i < slots.size(); ++i) {
     const size_t s = static_cast<size_t>(slots[i]);
     scans[s].covariance = all.block<6, 6>(6 * static_cast<int>(i), 6 * static_cast<int>(i)) + drift[s];
