@@ -78,12 +78,12 @@ struct Config {
   // ones; drift.hpp): a random walk whose sigma after 1 m travelled is drift_sigma [m]
   // (position) and drift_sigma_deg [deg] (rotation), and after 1 rad turned
   // drift_turn_sigma [m] and drift_turn_sigma_deg [deg]; the variances add up along the
-  // run. Defaults measured on four simulated scenes x 3 seeds: driven by the turning alone
-  // (README, "Covariances"); all 0 = no drift.
+  // run. Defaults fitted on four simulated scenes x 3 seeds (with estimate_scan_velocity on):
+  // driven by the turning alone (README, "Covariances"); all 0 = no drift.
   double drift_sigma = 0.0;
   double drift_sigma_deg = 0.0;
-  double drift_turn_sigma = 0.075;
-  double drift_turn_sigma_deg = 0.43;
+  double drift_turn_sigma = 0.056;
+  double drift_turn_sigma_deg = 0.18;
 
   // --- Robust matching (beyond the paper) ---
   // Kernel on every match residual, in the ICP solves and the full solve (robust_kernel.hpp).

@@ -203,9 +203,9 @@ INSTANTIATE_TEST_SUITE_P(Motions, Consistency,
 // Absolute poses against ground truth with the drift model (drift.hpp, defaults). Without
 // it the absolute covariance only composes the per-scan information and is overconfident
 // where small systematic errors add up. Measured (5 s): urban/vlp16/car seed 2: causal mean
-// 6.7 with drift, 16.8 without; campus/os1-64/handheld seed 1: 3.4 and 22.1 (README). The
+// 11.4 with drift, 21.6 without; campus/os1-64/handheld seed 1: 3.4 and 15.2 (README). The
 // band is 6 / 4 to 6 x 2.5; the car's first seed drifts so little that it is inside the
-// band without the model too (5.3; 2.1 with it), so this car case is its second seed.
+// band without the model too, so this car case is its second seed.
 struct AbsCase {
   const char *scene, *sensor, *motion;
   unsigned seed;
