@@ -53,6 +53,7 @@ void validate(const Config& c) {
   require(std::isfinite(c.min_dist_map) && c.min_dist_map >= 0, "min_dist_map", "must be >= 0");
   require(c.num_threads >= 0, "num_threads", "must be >= 0 (0 = all cores)");
   require(std::isfinite(c.time_budget_ms) && c.time_budget_ms >= 0, "time_budget_ms", "must be >= 0 ms (0 = off)");
+  require(std::isfinite(c.time_budget_spread) && c.time_budget_spread >= 0, "time_budget_spread", "must be >= 0 (0 = steer the mean)");
 }
 
 }  // namespace form

@@ -107,6 +107,10 @@ struct Config {
   // next ones use fewer planar features and stop ICP early (form/time_budget.hpp).
   // Results then depend on the machine's speed and load: not deterministic.
   double time_budget_ms = 0.0;
+  // The budget steers a high quantile of the scan time, mean + this many running standard
+  // deviations, and the ICP deadline keeps the same margin for the time after ICP, so few
+  // scans end over the budget; 0 steers the mean (about half the scans at the deadline late).
+  double time_budget_spread = 1.5;
 };
 
 // Throws form::Error naming the first invalid parameter.

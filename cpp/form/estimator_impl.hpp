@@ -87,6 +87,7 @@ struct Estimator::Impl {
         planar_map(c.max_dist_matching),
         point_map(c.max_dist_matching) {
     budget_params.budget_ms = c.time_budget_ms;
+    budget_params.spread = c.time_budget_spread;
     robust.kernel = c.robust_kernel;
     robust.planar_scale = robust.point_scale = fixed_or_floor_scale();
   }

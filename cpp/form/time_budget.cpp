@@ -5,6 +5,22 @@
 
 namespace form {
 
+namespace {
+// Exponentially weighted upper semivariance of x about the running mean before x joins
+// it: the spread of the scans slower than predicted, doubled so that it equals the
+// variance for symmetric noise. Scans faster than predicted carry no risk of being late:
+// a drop of the time (a slow spell ending) must not widen the margin and hold back the
+// recovery.
+double updated_variance(double var, double mean_before, double x, double weight) {
+  const double over = std::max(0.0, x - mean_before);
+  return var + weight * (2.0 * over * over - var);
+}
+}  // namespace
+
+double steered_time_ms(const TimeBudgetParams& p, const TimeBudgetState& s) {
+  return s.mean_ms + p.spread * std::sqrt(std::max(0.0, s.var_ms2));
+}
+
 TimeBudgetState update_time_budget(const TimeBudgetParams& p, const TimeBudgetState& state, double scan_ms,
                                    double tail_ms) {
   TimeBudgetState s = state;
@@ -14,6 +30,12 @@ TimeBudgetState update_time_budget(const TimeBudgetParams& p, const TimeBudgetSt
     s.mean_ms = scan_ms;
     s.tail_ms = tail_ms;
   } else {
+    // The first scan has no ICP loop and is cheap: its difference to the second says
+    // nothing about the spread, so the variances start with the second pair.
+    if (s.scans >= 2) {
+      s.var_ms2 = updated_variance(s.var_ms2, s.mean_ms, scan_ms, p.spread_smoothing);
+      s.tail_var_ms2 = updated_variance(s.tail_var_ms2, s.tail_ms, tail_ms, p.spread_smoothing);
+    }
     s.mean_ms += p.smoothing * (scan_ms - s.mean_ms);
     s.tail_ms += p.smoothing * (tail_ms - s.tail_ms);
   }
@@ -24,26 +46,32 @@ TimeBudgetState update_time_budget(const TimeBudgetParams& p, const TimeBudgetSt
   // fraction), so the step falls short rather than overshoots: the fraction approaches
   // its level from one side, and the band between grow_below and 1 keeps it there.
   const double goal = p.target * p.budget_ms;
+  const double q = steered_time_ms(p, s);
   // Last lever, same band: one LM iteration in the full solve, set when even the fewest
   // features are late, released (before the features grow) once well under budget.
-  if (!s.lm_capped && s.fraction <= p.min_fraction && s.mean_ms > p.budget_ms) {
+  if (!s.lm_capped && s.fraction <= p.min_fraction && q > p.budget_ms) {
     s.lm_capped = true;
     return s;
   }
-  if (s.lm_capped && s.mean_ms < p.grow_below * p.budget_ms) {
+  if (s.lm_capped && q < p.grow_below * p.budget_ms) {
     s.lm_capped = false;
     return s;
   }
   double factor = 1.0;
-  if (s.mean_ms > p.budget_ms) {
-    factor = std::max(p.max_shrink, goal / s.mean_ms);
-  } else if (s.mean_ms < p.grow_below * p.budget_ms && s.fraction < 1.0 && !s.lm_capped) {
-    factor = s.mean_ms > 0 ? std::min(p.max_grow, goal / s.mean_ms) : p.max_grow;
+  if (q > p.budget_ms) {
+    factor = std::max(p.max_shrink, goal / q);
+  } else if (q < p.grow_below * p.budget_ms && s.fraction < 1.0 && !s.lm_capped) {
+    factor = q > 0 ? std::min(p.max_grow, goal / q) : p.max_grow;
   }
   const double next = std::clamp(s.fraction * factor, p.min_fraction, 1.0);
-  // The running mean is rescaled to the predicted time at the new fraction, so that the
-  // old, slower scans do not shrink the fraction again before the change is measured.
-  if (next != s.fraction && s.fraction > 0) s.mean_ms *= next / s.fraction;
+  // The running mean and spread are rescaled to the predicted time at the new fraction,
+  // so that the old, slower scans do not shrink the fraction again before the change is
+  // measured (the steered quantile then lands on the goal).
+  if (next != s.fraction && s.fraction > 0) {
+    const double r = next / s.fraction;
+    s.mean_ms *= r;
+    s.var_ms2 *= r * r;
+  }
   s.fraction = next;
   return s;
 }
@@ -52,7 +80,8 @@ BudgetCaps budget_caps(const TimeBudgetParams& p, const TimeBudgetState& s) {
   BudgetCaps caps;
   if (!(p.budget_ms > 0)) return caps;
   caps.feature_fraction = s.fraction;
-  caps.icp_deadline_ms = p.budget_ms - s.tail_ms;
+  // The time after ICP gets the same margin as the scan: its mean plus spread deviations.
+  caps.icp_deadline_ms = p.budget_ms - s.tail_ms - p.spread * std::sqrt(std::max(0.0, s.tail_var_ms2));
   caps.min_icp_iterations = std::max(1, p.min_icp_iterations);
   caps.max_stop_step = p.max_stop_step;
   caps.max_full_lm_iterations = s.lm_capped ? 1 : 0;

@@ -4,6 +4,10 @@
 // iteration would not fit in the budget; still late with the fewest features, the full
 // solve is cut to one Levenberg-Marquardt iteration. A slow computer then loses accuracy
 // gradually instead of falling behind the sensor. Recovery runs in the reverse order.
+// What is steered is a high quantile of the scan time, the running mean plus `spread`
+// running standard deviations, not the mean: steering the mean leaves about half of the
+// scans that reach the deadline over the budget. The deviations count only scans slower
+// than predicted (an upper semivariance), so a drop in the time does not widen the margin.
 //
 // The controller is pure: it takes measured times as input and returns the caps for the
 // next scan, so tests drive it with synthetic times. The estimator feeds it wall-clock
@@ -17,8 +21,12 @@ struct TimeBudgetParams {
   double budget_ms = 0.0;     // per-scan budget of Estimator::register_scan; 0 = off
   double min_fraction = 0.2;  // lower bound on the share of N_planar kept
   double smoothing = 0.3;     // weight of the newest scan in the running mean time
+  // Margin of the steered time and of the ICP deadline, in running standard deviations of
+  // the scan time and of the time after ICP (Config::time_budget_spread; 0 = the mean).
+  double spread = 1.5;
+  double spread_smoothing = 0.1;  // weight of the newest scan in the running variances
   double target = 0.9;        // shrinking or growing aims at this share of the budget
-  double grow_below = 0.75;   // grow only when the mean is below this share (hysteresis band)
+  double grow_below = 0.75;   // grow only when the quantile is below this share (hysteresis band)
   double max_shrink = 0.5;    // the fraction changes by at most these factors per scan
   double max_grow = 1.25;
   int min_icp_iterations = 2;  // the deadline never stops ICP before this many iterations
@@ -32,7 +40,9 @@ struct TimeBudgetParams {
 struct TimeBudgetState {
   double fraction = 1.0;  // share of N_planar for the next scan, in [min_fraction, 1]
   double mean_ms = 0.0;   // running mean scan time, rescaled when the fraction changes
+  double var_ms2 = 0.0;   // running (upper semi-)variance of the scan time about the mean [ms^2]
   double tail_ms = 0.0;   // running mean time after the ICP loop (full solve, window)
+  double tail_var_ms2 = 0.0;  // its running variance [ms^2]
   int scans = 0;          // scans measured
   bool lm_capped = false; // full solve limited to one LM iteration (late at min_fraction)
 };
@@ -51,6 +61,9 @@ struct BudgetCaps {
 // which `tail_ms` came after the ICP loop.
 TimeBudgetState update_time_budget(const TimeBudgetParams& params, const TimeBudgetState& state, double scan_ms,
                                    double tail_ms);
+
+// The steered scan time: mean_ms + spread * sqrt(var_ms2).
+double steered_time_ms(const TimeBudgetParams& params, const TimeBudgetState& state);
 
 // Caps for the next scan (no caps when the budget is off).
 BudgetCaps budget_caps(const TimeBudgetParams& params, const TimeBudgetState& state);

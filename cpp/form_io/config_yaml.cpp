@@ -65,6 +65,7 @@ const std::vector<Param>& params() {
       {"min_dist_map", &Config::min_dist_map, "delta_map: keypoints farther than this from the map join it [m]"},
       {"num_threads", &Config::num_threads, "worker threads (0 = all cores)"},
       {"time_budget_ms", &Config::time_budget_ms, "real-time budget per scan [ms]: fewer features and ICP iterations when over it (0 = off; not deterministic)"},
+      {"time_budget_spread", &Config::time_budget_spread, "budget margin in running standard deviations of the scan time (0 = steer the mean)"},
   };
   return kParams;
 }

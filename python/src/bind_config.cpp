@@ -22,7 +22,7 @@ namespace {
   X(max_num_keyscans)  \
   X(max_num_recent_scans)                                                                                    \
   X(max_steps_unused_keyscan) X(keyscan_match_ratio) X(min_dist_map) X(num_threads)           \
-  X(time_budget_ms)
+  X(time_budget_ms) X(time_budget_spread)
 
 std::string type_name(const pyb::handle& v) { return pyb::str(pyb::type::of(v).attr("__name__")); }
 bool is_bool(const pyb::handle& v) {

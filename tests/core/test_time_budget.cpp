@@ -2,7 +2,9 @@
 // the estimator with a budget it cannot meet or one it never reaches.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <random>
 
 #include "form/error.hpp"
@@ -111,6 +113,129 @@ TEST(TimeBudget, RecoversToFullWhenUnderBudget) {
   EXPECT_EQ(budget_caps(p, s).max_full_lm_iterations, 0);
 }
 
+TEST(TimeBudget, HandComputedQuantileStep) {
+  TimeBudgetParams p = params_with(10.0);  // smoothing 0.3, spread 1.5, spread_smoothing 0.1
+  TimeBudgetState s;
+  s = update_time_budget(p, s, 5.0, 0.0);  // the first scan seeds the means
+  s = update_time_budget(p, s, 8.0, 2.0);  // no variance from the first pair
+  EXPECT_DOUBLE_EQ(s.mean_ms, 5.9);
+  EXPECT_DOUBLE_EQ(s.tail_ms, 0.6);
+  EXPECT_EQ(s.var_ms2, 0.0);
+  EXPECT_EQ(s.fraction, 1.0);
+  const TimeBudgetState before = s;
+  s = update_time_budget(p, before, 12.0, 3.0);
+  // var = 0.1 * 2 (12 - 5.9)^2 = 7.442 (slower than predicted: counts twice, as the upper
+  // half of symmetric noise), mean = 5.9 + 0.3 * 6.1 = 7.73, quantile 7.73 + 1.5 sqrt(7.442)
+  // = 11.8220 > 10: fraction 9 / 11.8220, mean and spread rescaled.
+  const double q = 7.73 + 1.5 * std::sqrt(7.442);
+  const double r = 9.0 / q;
+  EXPECT_NEAR(s.fraction, r, 1e-12);
+  EXPECT_NEAR(s.mean_ms, 7.73 * r, 1e-12);
+  EXPECT_NEAR(s.var_ms2, 7.442 * r * r, 1e-12);
+  EXPECT_NEAR(steered_time_ms(p, s), 9.0, 1e-12);  // lands on target * budget
+  // tail: mean 0.6 + 0.3 * 2.4 = 1.32, variance 0.1 * 2 * 2.4^2 = 1.152.
+  EXPECT_NEAR(s.tail_ms, 1.32, 1e-12);
+  EXPECT_NEAR(s.tail_var_ms2, 1.152, 1e-12);
+  EXPECT_NEAR(budget_caps(p, s).icp_deadline_ms, 10.0 - 1.32 - 1.5 * std::sqrt(1.152), 1e-12);
+  // A faster scan than predicted leaves the variance to decay: 0.9 * 7.442 r^2.
+  const TimeBudgetState fast = update_time_budget(p, s, 1.0, 1.32);
+  EXPECT_NEAR(fast.var_ms2 * (s.fraction / fast.fraction) * (s.fraction / fast.fraction), 0.9 * 7.442 * r * r, 1e-12);
+
+  // The mean alone (spread 0, the earlier controller) sees 7.73 inside the band: no change,
+  // and the deadline keeps no margin for the tail's spread.
+  p.spread = 0.0;
+  const TimeBudgetState m = update_time_budget(p, before, 12.0, 3.0);
+  EXPECT_EQ(m.fraction, 1.0);
+  EXPECT_DOUBLE_EQ(m.mean_ms, 7.73);
+  EXPECT_NEAR(budget_caps(p, m).icp_deadline_ms, 10.0 - 1.32, 1e-12);
+}
+
+// A scan of the estimator's shape under the budget's caps: a part before ICP and ICP
+// iterations, both proportional to the features kept, then the time after ICP; every part
+// jitters. The ICP loop stops as Estimator::Impl::icp_out_of_time does.
+struct ModelScan {
+  double total_ms = 0, tail_ms = 0;
+  int iterations = 0;
+};
+
+ModelScan model_scan(const BudgetCaps& caps, std::mt19937& rng) {
+  std::normal_distribution<double> jitter(1.0, 0.1);
+  std::normal_distribution<double> tail(6.0, 1.5);
+  ModelScan m;
+  double elapsed = (8.0 + 4.0 * caps.feature_fraction) * (1.0 + 0.5 * (jitter(rng) - 1.0));
+  for (int it = 0; it < 5; ++it) {
+    const double step = (1.0 + 4.0 * caps.feature_fraction) * jitter(rng);
+    elapsed += step;
+    m.iterations = it + 1;
+    if (it + 1 < 5 && m.iterations >= caps.min_icp_iterations && elapsed + step > caps.icp_deadline_ms) break;
+  }
+  m.tail_ms = std::max(0.0, tail(rng));
+  m.total_ms = elapsed + m.tail_ms;
+  return m;
+}
+
+struct ModelRun {
+  double late = 0, fraction = 0, iterations = 0;
+};
+
+ModelRun run_model(const TimeBudgetParams& p, int scans) {
+  std::mt19937 rng(11);
+  TimeBudgetState s;
+  ModelRun out;
+  for (int i = 0; i < scans; ++i) {
+    const BudgetCaps caps = budget_caps(p, s);
+    const ModelScan m = model_scan(caps, rng);
+    out.late += m.total_ms > p.budget_ms ? 1 : 0;
+    out.fraction += caps.feature_fraction;
+    out.iterations += m.iterations;
+    s = update_time_budget(p, s, m.total_ms, m.tail_ms);
+  }
+  out.late /= scans;
+  out.fraction /= scans;
+  out.iterations /= scans;
+  return out;
+}
+
+TEST(TimeBudget, QuantileKeepsFewScansLate) {
+  // Unbudgeted the model costs 43 ms a scan (5 ICP iterations); the budget is 30 ms. Scans
+  // pile up at the ICP deadline, so with no margin for the tail's spread many end late.
+  TimeBudgetParams p = params_with(30.0);
+  const ModelRun quantile = run_model(p, 2000);
+  p.spread = 0.0;
+  const ModelRun mean = run_model(p, 2000);
+  // Measured: late 0.160 / 0.002, fraction 0.49 / 0.23, ICP iterations 4.3 / 4.8.
+  std::printf("late: mean %.3f quantile %.3f; fraction %.3f / %.3f; ICP iterations %.2f / %.2f\n", mean.late,
+              quantile.late, mean.fraction, quantile.fraction, mean.iterations, quantile.iterations);
+  EXPECT_GT(mean.late, 0.12);
+  EXPECT_LT(quantile.late, 0.02);
+}
+
+TEST(TimeBudget, NoisyAffineCostLateInFewScans) {
+  // No deadline: time affine in the features plus Gaussian noise of 3 ms on a 30 ms budget.
+  for (const double spread : {0.0, 1.5}) {
+    TimeBudgetParams p = params_with(30.0);
+    p.spread = spread;
+    TimeBudgetState s;
+    std::mt19937 rng(5);
+    std::normal_distribution<double> noise(0.0, 3.0);
+    int late = 0;
+    for (int i = 0; i < 2000; ++i) {
+      const double t = affine_cost(s.fraction, 5.0, 45.0) + noise(rng);
+      if (i >= 100) late += t > p.budget_ms ? 1 : 0;
+      s = update_time_budget(p, s, t, 3.0);
+    }
+    const double share = late / 1900.0;
+    // Measured: 9.9 % with the mean, 0.2 % with mean + 1.5 sd (sd estimated: 3 ms).
+    std::printf("spread %.1f: late %.3f, sd %.2f ms\n", spread, share, std::sqrt(s.var_ms2));
+    if (spread > 0) {
+      EXPECT_LT(share, 0.01);
+      EXPECT_NEAR(std::sqrt(s.var_ms2), 3.0, 1.0);  // the running sd finds the noise
+    } else {
+      EXPECT_GT(share, 0.05);
+    }
+  }
+}
+
 TEST(TimeBudget, ScaledFeatureCap) {
   EXPECT_EQ(scaled_feature_cap(50, 1.0), 50);
   EXPECT_EQ(scaled_feature_cap(50, 0.2), 10);
@@ -129,6 +254,14 @@ TEST(TimeBudget, ConfigValidation) {
   }
   c.time_budget_ms = std::nan("");
   EXPECT_THROW(Estimator{c}, Error);
+  c.time_budget_ms = 10.0;
+  c.time_budget_spread = -0.5;
+  try {
+    validate(c);
+    ADD_FAILURE() << "negative time_budget_spread accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("time_budget_spread"), std::string::npos);
+  }
 }
 
 struct StreetRun {
