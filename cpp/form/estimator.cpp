@@ -125,7 +125,8 @@ Pose Estimator::Impl::register_scan(const Scan& scan, double stamp) {
     stats.late = stats.ms_total > budget_params.budget_ms;
     // The first scan has no ICP loop, hence no time after it to learn from.
     const double tail = k == 0 ? 0.0 : stats.ms_total - icp_end_ms;
-    budget = update_time_budget(budget_params, budget, stats.ms_total, tail);
+    const double extra_icp = k == 0 ? 0.0 : icp_end_ms - icp_floor_ms;
+    budget = update_time_budget(budget_params, budget, stats.ms_total, tail, extra_icp);
   }
   return current;
 }

@@ -76,6 +76,7 @@ struct Estimator::Impl {
   BudgetCaps caps;                   // for the scan being registered
   Clock::time_point scan_start;
   double icp_end_ms = 0.0;           // elapsed time in the scan when the ICP loop ended
+  double icp_floor_ms = 0.0;         // ... when it had run caps.min_icp_iterations (or ended)
   RobustLoss robust;                         // kernel and the scales of the last solve
   std::vector<double> robust_planar, robust_point;  // scratch for the automatic scale
   AnchoredCovariance cov;  // of the last full solve's window (compute_covariance)

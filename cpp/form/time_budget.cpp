@@ -22,10 +22,11 @@ double steered_time_ms(const TimeBudgetParams& p, const TimeBudgetState& s) {
 }
 
 TimeBudgetState update_time_budget(const TimeBudgetParams& p, const TimeBudgetState& state, double scan_ms,
-                                   double tail_ms) {
+                                   double tail_ms, double extra_icp_ms) {
   TimeBudgetState s = state;
   if (!(p.budget_ms > 0) || !std::isfinite(scan_ms)) return s;
   tail_ms = std::isfinite(tail_ms) ? std::max(0.0, tail_ms) : 0.0;
+  if (p.spread > 0 && std::isfinite(extra_icp_ms)) scan_ms -= std::clamp(extra_icp_ms, 0.0, scan_ms);
   if (s.scans == 0) {
     s.mean_ms = scan_ms;
     s.tail_ms = tail_ms;

@@ -39,8 +39,10 @@ struct TimeBudgetParams {
 
 struct TimeBudgetState {
   double fraction = 1.0;  // share of N_planar for the next scan, in [min_fraction, 1]
-  double mean_ms = 0.0;   // running mean scan time, rescaled when the fraction changes
-  double var_ms2 = 0.0;   // running (upper semi-)variance of the scan time about the mean [ms^2]
+  // Running mean scan time (spread > 0: without the ICP iterations past the minimum),
+  // rescaled when the fraction changes, and its running upper semivariance [ms^2].
+  double mean_ms = 0.0;
+  double var_ms2 = 0.0;
   double tail_ms = 0.0;   // running mean time after the ICP loop (full solve, window)
   double tail_var_ms2 = 0.0;  // its running variance [ms^2]
   int scans = 0;          // scans measured
@@ -58,9 +60,13 @@ struct BudgetCaps {
 };
 
 // One step of the controller: the state after a scan that took `scan_ms` in total, of
-// which `tail_ms` came after the ICP loop.
+// which `tail_ms` came after the ICP loop and `extra_icp_ms` went to ICP iterations past
+// min_icp_iterations. With spread > 0 the features are sized by the scan time without
+// those (the deadline, not the features, bounds them: counting them would let ICP use up
+// every saving of fewer features, and the features would never grow back); spread 0
+// steers the whole scan time, as the earlier controller did.
 TimeBudgetState update_time_budget(const TimeBudgetParams& params, const TimeBudgetState& state, double scan_ms,
-                                   double tail_ms);
+                                   double tail_ms, double extra_icp_ms = 0.0);
 
 // The steered scan time: mean_ms + spread * sqrt(var_ms2).
 double steered_time_ms(const TimeBudgetParams& params, const TimeBudgetState& state);

@@ -107,6 +107,7 @@ void Estimator::Impl::optimize(int k) {
   const ScanMotionPrior motion_prior = motion ? scan_motion_prior() : ScanMotionPrior{};
   motion = motion && velocity_gate_open(motion_prior);
   scans.back().velocity_estimated = stats.velocity_estimated = motion;
+  icp_floor_ms = -1.0;
   for (int it = 0; it < config.max_num_rematches; ++it) {
     auto t0 = Clock::now();
     const auto t_iteration = t0;
@@ -137,6 +138,7 @@ void Estimator::Impl::optimize(int k) {
     w.poses[static_cast<size_t>(kslot)] = after;
     stats.ms_semilinear += ms_since(t0);
     stats.icp_iterations = it + 1;
+    if (budget_on() && it + 1 == caps.min_icp_iterations) icp_floor_ms = ms_since(scan_start);
     if (local(start, after).norm() + velocity_step < config.new_pose_threshold) break;
     if (returns_to(seen, num_seen, after, config.new_pose_threshold)) {
       stats.icp_cycles = 1;
@@ -150,6 +152,7 @@ void Estimator::Impl::optimize(int k) {
     }
   }
   icp_end_ms = ms_since(scan_start);
+  if (icp_floor_ms < 0) icp_floor_ms = icp_end_ms;
 
   // Full nonlinear solve with every factor relinearized.
   const auto t0 = Clock::now();

@@ -148,13 +148,22 @@ TEST(TimeBudget, HandComputedQuantileStep) {
   EXPECT_EQ(m.fraction, 1.0);
   EXPECT_DOUBLE_EQ(m.mean_ms, 7.73);
   EXPECT_NEAR(budget_caps(p, m).icp_deadline_ms, 10.0 - 1.32, 1e-12);
+
+  // ICP time past the minimum iterations is left out of the steered time (the deadline
+  // bounds it), except by the earlier controller (spread 0).
+  const TimeBudgetState m_extra = update_time_budget(p, before, 14.0, 3.0, 2.0);
+  EXPECT_DOUBLE_EQ(m_extra.mean_ms, update_time_budget(p, before, 14.0, 3.0).mean_ms);
+  p.spread = 1.5;
+  const TimeBudgetState q_extra = update_time_budget(p, before, 14.0, 3.0, 2.0);
+  EXPECT_DOUBLE_EQ(q_extra.fraction, s.fraction);
+  EXPECT_DOUBLE_EQ(q_extra.mean_ms, s.mean_ms);
 }
 
 // A scan of the estimator's shape under the budget's caps: a part before ICP and ICP
 // iterations, both proportional to the features kept, then the time after ICP; every part
 // jitters. The ICP loop stops as Estimator::Impl::icp_out_of_time does.
 struct ModelScan {
-  double total_ms = 0, tail_ms = 0;
+  double total_ms = 0, tail_ms = 0, extra_icp_ms = 0;
   int iterations = 0;
 };
 
@@ -163,12 +172,15 @@ ModelScan model_scan(const BudgetCaps& caps, std::mt19937& rng) {
   std::normal_distribution<double> tail(6.0, 1.5);
   ModelScan m;
   double elapsed = (8.0 + 4.0 * caps.feature_fraction) * (1.0 + 0.5 * (jitter(rng) - 1.0));
+  double floor_ms = -1.0;  // elapsed when the minimum iterations had run
   for (int it = 0; it < 5; ++it) {
     const double step = (1.0 + 4.0 * caps.feature_fraction) * jitter(rng);
     elapsed += step;
     m.iterations = it + 1;
+    if (m.iterations == caps.min_icp_iterations) floor_ms = elapsed;
     if (it + 1 < 5 && m.iterations >= caps.min_icp_iterations && elapsed + step > caps.icp_deadline_ms) break;
   }
+  m.extra_icp_ms = floor_ms < 0 ? 0.0 : elapsed - floor_ms;
   m.tail_ms = std::max(0.0, tail(rng));
   m.total_ms = elapsed + m.tail_ms;
   return m;
@@ -188,7 +200,7 @@ ModelRun run_model(const TimeBudgetParams& p, int scans) {
     out.late += m.total_ms > p.budget_ms ? 1 : 0;
     out.fraction += caps.feature_fraction;
     out.iterations += m.iterations;
-    s = update_time_budget(p, s, m.total_ms, m.tail_ms);
+    s = update_time_budget(p, s, m.total_ms, m.tail_ms, m.extra_icp_ms);
   }
   out.late /= scans;
   out.fraction /= scans;
@@ -203,11 +215,13 @@ TEST(TimeBudget, QuantileKeepsFewScansLate) {
   const ModelRun quantile = run_model(p, 2000);
   p.spread = 0.0;
   const ModelRun mean = run_model(p, 2000);
-  // Measured: late 0.160 / 0.002, fraction 0.49 / 0.23, ICP iterations 4.3 / 4.8.
+  // Measured: late 0.160 / 0.019, fraction 0.49 / 0.63, ICP iterations 4.3 / 2.7 (the
+  // quantile keeps more features and gives up ICP iterations past the minimum).
   std::printf("late: mean %.3f quantile %.3f; fraction %.3f / %.3f; ICP iterations %.2f / %.2f\n", mean.late,
               quantile.late, mean.fraction, quantile.fraction, mean.iterations, quantile.iterations);
   EXPECT_GT(mean.late, 0.12);
-  EXPECT_LT(quantile.late, 0.02);
+  EXPECT_LT(quantile.late, 0.04);
+  EXPECT_GT(quantile.fraction, mean.fraction);
 }
 
 TEST(TimeBudget, NoisyAffineCostLateInFewScans) {
