@@ -37,6 +37,9 @@ def test_time_budget_cuts_features(sim_scans, one_thread):
     assert planar[-1] < planar[0]
     with pytest.raises(form.Error, match="time_budget_ms"):
         form.Estimator(form.Config(time_budget_ms=-1.0))
+    assert form.Config().time_budget_spread == 1.5
+    with pytest.raises(form.Error, match="time_budget_spread"):
+        form.Estimator(form.Config(time_budget_ms=10.0, time_budget_spread=-1.0))
 
 
 def test_window_smoothed_map_and_features(sim_scans, one_thread):
