@@ -34,6 +34,8 @@ TEST(ConfigYaml, TimeBudgetKey) {
   const Config c = config_from_yaml("time_budget_ms: 60\n");
   EXPECT_DOUBLE_EQ(c.time_budget_ms, 60.0);
   EXPECT_DOUBLE_EQ(config_from_yaml(config_to_yaml(c)).time_budget_ms, 60.0);
+  EXPECT_NE(config_to_yaml(Config()).find("\ntime_budget_spread: 1.5\n"), std::string::npos);
+  EXPECT_DOUBLE_EQ(config_from_yaml("time_budget_spread: 0\n").time_budget_spread, 0.0);
 }
 
 TEST(ConfigYaml, ErrorsNameTheKey) {
