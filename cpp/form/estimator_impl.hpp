@@ -76,6 +76,7 @@ struct Estimator::Impl {
   BudgetCaps caps;                   // for the scan being registered
   Clock::time_point scan_start;
   double icp_end_ms = 0.0;           // elapsed time in the scan when the ICP loop ended
+  double icp_floor_ms = 0.0;         // ... when it had run caps.min_icp_iterations (or ended)
   RobustLoss robust;                         // kernel and the scales of the last solve
   std::vector<double> robust_planar, robust_point;  // scratch for the automatic scale
   AnchoredCovariance cov;  // of the last full solve's window (compute_covariance)
@@ -87,6 +88,7 @@ struct Estimator::Impl {
         planar_map(c.max_dist_matching),
         point_map(c.max_dist_matching) {
     budget_params.budget_ms = c.time_budget_ms;
+    budget_params.spread = c.time_budget_spread;
     robust.kernel = c.robust_kernel;
     robust.planar_scale = robust.point_scale = fixed_or_floor_scale();
   }
