@@ -11,6 +11,7 @@
 #include <cmath>
 #include <map>
 #include <numbers>
+#include <optional>
 #include <string>
 
 #include "form/covariance.hpp"
@@ -46,8 +47,8 @@ struct WindowScan {
   Vector6d velocity = Vector6d::Zero();  // body velocity over the sweep
   bool velocity_estimated = false;       // from the scan's own distortion (scan_motion.hpp)
   // ((estimate - chord to the next pose) * sweep time)^2 once the next pose is known, for
-  // the covariance (estimated_distortion_covariance); negative before.
-  Vector6d velocity_check = Vector6d::Constant(-1.0);
+  // the covariance (estimated_distortion_covariance).
+  std::optional<Vector6d> velocity_check;
   std::vector<int> planar_in_map;
   std::vector<int> point_in_map;
   Matrix6d covariance = Matrix6d::Zero();  // at the last full solve it was free in (compute_covariance)
@@ -172,7 +173,7 @@ struct Estimator::Impl {
         // An estimated velocity is the scan's own; the chords of the poses only average it
         // (measured: repairing it with the chord to the next pose lost accuracy on handheld).
         // The chord still checks it, for the covariance.
-        if (forward && s.velocity_check[0] < 0) {
+        if (forward && !s.velocity_check) {
           const double T = scans[i + 1].stamp - s.stamp;
           s.velocity_check =
               ((s.velocity - velocity_between(s.pose, s.stamp, scans[i + 1].pose, scans[i + 1].stamp)) * T).cwiseAbs2();

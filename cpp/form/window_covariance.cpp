@@ -65,7 +65,7 @@ void Estimator::Impl::update_covariance(const DenseSystem& sys, const Window& w,
     const Matrix6d lagged = distortion_covariance(motion_history(scans.size()));
     std::vector<Vector6d> checks;
     for (const WindowScan& s : scans)
-      if (s.velocity_estimated && s.velocity_check[0] >= 0) checks.push_back(s.velocity_check);
+      if (s.velocity_estimated && s.velocity_check) checks.push_back(*s.velocity_check);
     const Matrix6d estimated = checks.empty() ? lagged : estimated_distortion_covariance(checks);
     std::vector<Matrix6d> D;
     for (int s : slots) D.push_back(scans[static_cast<size_t>(s)].velocity_estimated ? estimated : lagged);

@@ -9,6 +9,7 @@
 
 #include "form/estimator.hpp"
 #include "form_sim/simulator.hpp"
+#include "sim/sim_case.hpp"
 
 namespace form {
 namespace {
@@ -19,12 +20,7 @@ struct BudgetRun {
 };
 
 BudgetRun run(const Config& c) {
-  sim::SimOptions o;
-  o.scene = "urban";
-  o.sensor = "hdl64";
-  o.motion = "car";
-  o.duration = 0.8;
-  const sim::Simulator s(o);
+  const sim::Simulator s(sim::sim_case("urban", "hdl64", "car", 0.8));
   Estimator est(c);
   BudgetRun out;
   const Pose origin_inv = s.scan(0).pose.inverse();

@@ -13,6 +13,7 @@
 #include "form/covariance.hpp"
 #include "form/estimator.hpp"
 #include "form_sim/simulator.hpp"
+#include "sim/sim_case.hpp"
 
 namespace form {
 namespace {
@@ -150,16 +151,6 @@ void print(const std::string& name, const Nees& n) {
   row("matches", n.matches);
 }
 
-sim::SimOptions scene(const char* sc, const char* sensor, const char* motion, double duration, unsigned seed) {
-  sim::SimOptions o;
-  o.scene = sc;
-  o.sensor = sensor;
-  o.motion = motion;
-  o.duration = duration;
-  o.seed = seed;
-  return o;
-}
-
 // Consistency on three motions. A consistent estimate has relative-pose NEES ~
 // chi-square(6), mean 6. Measured with the defaults (10 s, 2 seeds, four scenes; README):
 // rel1 mean 2.4-7.3, rel5 3.4-17.5; here (5 s): rel1 2.2 / 2.2 / 9.7, rel5 3.9 / 2.6 / 17.8
@@ -178,7 +169,7 @@ TEST_P(Consistency, RelativePoseNeesHasTheChiSquareMean) {
   const Case& k = GetParam();
   Config c;
   c.compute_covariance = true;
-  const sim::SimOptions o = scene(k.scene, k.sensor, k.motion, 5.0, 1);
+  const sim::SimOptions o = sim::sim_case(k.scene, k.sensor, k.motion, 5.0, 1);
   const Nees n = measure(o, c);
   print(std::string(k.scene) + "/" + k.sensor + "/" + k.motion + "/5s", n);
   ASSERT_GT(n.rel1.v.size(), 45u);
@@ -217,7 +208,7 @@ TEST_P(AbsoluteConsistency, AbsolutePoseNeesWithDriftHasTheChiSquareMean) {
   const AbsCase& k = GetParam();
   Config c;
   c.compute_covariance = true;
-  const sim::SimOptions o = scene(k.scene, k.sensor, k.motion, 5.0, k.seed);
+  const sim::SimOptions o = sim::sim_case(k.scene, k.sensor, k.motion, 5.0, k.seed);
   const std::string name = std::string(k.scene) + "/" + k.sensor + "/" + k.motion + "/s" + std::to_string(k.seed) + "/5s";
   const Nees n = measure(o, c);
   print(name, n);
@@ -258,7 +249,7 @@ TEST(CovarianceConsistency, DISABLED_Table) {
     for (const auto& [sc, sensor, motion] : {std::tuple{"urban", "vlp16", "car"}, std::tuple{"campus", "os1-64", "handheld"},
                                              std::tuple{"corridor", "os0-128", "handheld"}, std::tuple{"forest", "hdl64", "atv"}}) {
       const std::string name = std::string(sc) + "/" + sensor + "/" + motion + "/s" + std::to_string(seed);
-      print(name, measure(scene(sc, sensor, motion, d, seed), c, dump, name));
+      print(name, measure(sim::sim_case(sc, sensor, motion, d, seed), c, dump, name));
       std::fflush(stdout);
     }
   }

@@ -10,6 +10,7 @@
 
 #include "form/estimator.hpp"
 #include "form_sim/simulator.hpp"
+#include "sim/sim_case.hpp"
 
 namespace form {
 namespace {
@@ -38,43 +39,41 @@ double step_error(const Config& c, const sim::Simulator& s, double* estimated_sh
   return std::sqrt(sum / (s.num_scans() - 1));
 }
 
-TEST(ScanVelocityOnSimulation, HandheldWalkIsMoreAccurate) {
-  sim::SimOptions o;
-  o.scene = "campus";
-  o.sensor = "os1-64";
-  o.motion = "handheld";
-  o.duration = 4.0;
-  const sim::Simulator s(o);
-  Config on;  // the default: estimated, behind the gate
+// The defaults (estimated, behind the gate) against the option off, and the share of
+// scans whose velocity was estimated.
+struct GateRun {
+  double e_on = 0, e_off = 0, share = 0;
+};
+GateRun on_and_off(const sim::Simulator& s) {
+  Config on;
   on.num_threads = 1;
   Config off = on;
   off.estimate_scan_velocity = false;
-  double share = 0;
-  const double e_off = step_error(off, s), e_on = step_error(on, s, &share);
+  GateRun r;
+  r.e_off = step_error(off, s);
+  r.e_on = step_error(on, s, &r.share);
+  return r;
+}
+
+TEST(ScanVelocityOnSimulation, HandheldWalkIsMoreAccurate) {
+  const sim::Simulator s(sim::sim_case("campus", "os1-64", "handheld", 4.0));
+  const GateRun r = on_and_off(s);
   std::printf("campus/os1-64/handheld 4 s, scan-to-scan error: previous velocity %.4f m, estimated %.4f m (%.0f%% of scans)\n",
-              e_off, e_on, 100 * share);
-  EXPECT_LT(e_on, 0.7 * e_off);  // measured 0.0092 against 0.0136 m
-  EXPECT_GT(share, 0.9);         // all but the first two scans
+              r.e_off, r.e_on, 100 * r.share);
+  EXPECT_LT(r.e_on, 0.7 * r.e_off);  // measured 0.0092 against 0.0136 m
+  EXPECT_GT(r.share, 0.9);           // all but the first two scans
 }
 
 // A car's previous sweeps' velocity is good to a few centimetres of deskew error (measured
 // 0.009-0.014 m RMS on urban/hdl64): the gate stays shut after the start.
 TEST(ScanVelocityOnSimulation, GateKeepsTheCarsPrediction) {
-  sim::SimOptions o;
-  o.scene = "urban";
-  o.sensor = "hdl64";
-  o.motion = "car";
-  o.duration = 3.0;
-  const sim::Simulator s(o);
-  Config on;  // the default: estimated, behind the gate
-  on.num_threads = 1;
-  Config off = on;
-  off.estimate_scan_velocity = false;
-  double share = 1;
-  const double e_off = step_error(off, s), e_on = step_error(on, s, &share);
-  std::printf("urban/hdl64/car 3 s: %.0f%% of scans estimated, error %.4f m (off %.4f m)\n", 100 * share, e_on, e_off);
-  EXPECT_LT(share, 0.1);
-  Config always = on;
+  const sim::Simulator s(sim::sim_case("urban", "hdl64", "car", 3.0));
+  const GateRun r = on_and_off(s);
+  std::printf("urban/hdl64/car 3 s: %.0f%% of scans estimated, error %.4f m (off %.4f m)\n", 100 * r.share, r.e_on,
+              r.e_off);
+  EXPECT_LT(r.share, 0.1);
+  Config always;
+  always.num_threads = 1;
   always.scan_velocity_gate_deg = 0;
   double all = 0;
   step_error(always, s, &all);
