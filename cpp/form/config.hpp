@@ -37,6 +37,12 @@ struct Config {
   // splits car drives (1.1-3.3 deg/s) from walks and ATV rides (5-43 deg/s), and the
   // estimate only helps the latter (README, deskew).
   double scan_velocity_gate_deg = 4.0;
+  // ... and deskew those scans inside the smoother once the next scan is in the window:
+  // along the curve through the window poses around the sweep (up to cubic), so their
+  // keypoints move with the poses being solved (sweep_curve.hpp, sweep_factor.hpp).
+  // Measured on 14 simulated walks and ATV rides: smoothed RTE_1 1.5x lower (geometric
+  // mean; 1.6-4x on campus), 0.4-0.7x the Hz there; cars unchanged (README, deskew).
+  bool joint_deskew = true;
 
   // --- Sensor ---
   double min_range = 1.0;    // [m], returns closer than this are invalid

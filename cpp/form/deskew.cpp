@@ -44,4 +44,23 @@ void deskew(const Features& raw, const FeatureTimes& times, const Vector6d& velo
   }
 }
 
+void deskew(const Features& raw, const FeatureTimes& times, const SweepMotion& motion, Features& out) {
+  out.planar_index = raw.planar_index;
+  out.point_index = raw.point_index;
+  out.planar_points.resize(raw.planar_points.size());
+  out.planar_normals.resize(raw.planar_normals.size());
+  out.point_points.resize(raw.point_points.size());
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, raw.planar_points.size(), 1024), [&](const auto& r) {
+    for (size_t i = r.begin(); i < r.end(); ++i) {
+      out.planar_points[i] = raw.planar_points[i];
+      out.planar_normals[i] = raw.planar_normals[i];
+      motion.apply(times.planar[i], out.planar_points[i], &out.planar_normals[i]);
+    }
+  });
+  for (size_t i = 0; i < raw.point_points.size(); ++i) {
+    out.point_points[i] = raw.point_points[i];
+    motion.apply(times.point[i], out.point_points[i]);
+  }
+}
+
 }  // namespace form

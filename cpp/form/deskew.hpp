@@ -8,6 +8,7 @@
 
 #include "form/features.hpp"
 #include "form/lie.hpp"
+#include "form/sweep_curve.hpp"
 
 namespace form {
 
@@ -30,5 +31,7 @@ FeatureTimes feature_times(const Scan& scan, const Features& features);
 
 // out = raw with every point (and normal) moved to the sweep-start frame.
 void deskew(const Features& raw, const FeatureTimes& times, const Vector6d& velocity, Features& out);
+// The same along a curve (sweep_curve.hpp): the point measured at tau moves by motion.at(tau).
+void deskew(const Features& raw, const FeatureTimes& times, const SweepMotion& motion, Features& out);
 
 }  // namespace form

@@ -152,10 +152,53 @@ struct Estimator::Impl {
       w.poses.push_back(s.pose);
       w.features.push_back(&s.features);
     }
+    if (config.joint_deskew) {
+      w.links.resize(scans.size());
+      for (size_t i = 0; i < scans.size(); ++i) {
+        if (!linked(i)) continue;
+        SweepLink& l = w.links[i];
+        l.next = static_cast<int>(i) + 1;
+        l.dt[0] = scans[i + 1].stamp - scans[i].stamp;
+        if (i > 0 && scans[i - 1].id == scans[i].id - 1) {
+          l.prev = static_cast<int>(i) - 1;
+          l.dt[1] = scans[i - 1].stamp - scans[i].stamp;
+        }
+        if (i + 2 < scans.size() && scans[i + 2].id == scans[i].id + 2 && scans[i + 2].stamp > scans[i + 1].stamp) {
+          l.next2 = static_cast<int>(i) + 2;
+          l.dt[2] = scans[i + 2].stamp - scans[i].stamp;
+        }
+        l.raw = &scans[i].raw;
+        l.times = &scans[i].times;
+      }
+    }
     return w;
   }
+  // Config::joint_deskew: the sweep moves at the chord to the next scan's pose.
+  bool linked(size_t i) const {
+    // Not before the newest pose is predicted with a velocity (from the third scan): a sweep
+    // tied to a pose predicted from rest pulls it off (measured: 0.17-0.9 m on a car's first steps).
+    if (next_id < 2) return false;
+    // Only sweeps whose velocity the gate estimated (fast-changing motion): where it stays
+    // shut (cars) the chord repair below was as accurate, and cheaper (measured, README).
+    if (!scans[i].velocity_estimated) return false;
+    return config.joint_deskew && scans[i].deskewed() && i + 1 < scans.size() && scans[i + 1].id == scans[i].id + 1 &&
+           scans[i + 1].stamp > scans[i].stamp;
+  }
+  // The solved poses; linked sweeps keep the keypoints deskewed at them (matching and the
+  // map use those, and a sweep whose next scan leaves the window keeps the last ones).
   void store(const Window& w) {
     for (size_t i = 0; i < scans.size(); ++i) scans[i].pose = w.poses[i];
+    for (size_t i = 0; i < scans.size(); ++i) {
+      if (!linked(i) || w.links.empty()) continue;
+      WindowScan& s = scans[i];
+      const Vector6d chord = velocity_between(s.pose, s.stamp, scans[i + 1].pose, scans[i + 1].stamp);
+      if (s.velocity_estimated && !s.velocity_check) {
+        // The covariance's check of the scan's own estimate (distortion_covariance.hpp).
+        s.velocity_check = ((s.velocity - chord) * (scans[i + 1].stamp - s.stamp)).cwiseAbs2();
+      }
+      s.velocity = chord;
+      deskew(s.raw, s.times, SweepMotion(sweep_curve(w, w.poses, static_cast<int>(i))), s.features);
+    }
   }
 
   // Repairs the deskew of the two newest window scans (unless their velocity was

@@ -10,7 +10,10 @@ LinearTerm marginalize(const Window& window, const Terms& terms, const std::vect
   std::vector<char> involved(static_cast<size_t>(n), 0), removed(static_cast<size_t>(n), 0);
   for (const PairFactor* f : terms.factors) {
     const int a = window.slot(f->query_scan), b = window.slot(f->map_scan);
-    if (a >= 0 && b >= 0) involved[static_cast<size_t>(a)] = involved[static_cast<size_t>(b)] = 1;
+    if (a < 0 || b < 0) continue;
+    // A linked sweep's keypoints also move with its next pose (joint deskew).
+    for (int s : {a, b, window.next(a), window.next(b)})
+      if (s >= 0) involved[static_cast<size_t>(s)] = 1;
   }
   for (const LinearTerm* t : terms.linear) {
     for (int id : t->scans) {

@@ -4,7 +4,10 @@
 
 #include <Eigen/Cholesky>
 #include <algorithm>
+#include <array>
 #include <cmath>
+
+#include "form/sweep_factor.hpp"
 
 namespace form {
 namespace {
@@ -15,6 +18,7 @@ struct Chunk {
   const PairFactor* factor;
   int qslot, mslot;
   int planar_begin, planar_end, point_begin, point_end;
+  int qnext = -1, mnext = -1;  // linked next slots (joint deskew)
 };
 constexpr int kChunk = 1024;
 
@@ -24,8 +28,9 @@ std::vector<Chunk> make_chunks(const Window& w, const Terms& terms) {
     const int qs = w.slot(f->query_scan), ms = w.slot(f->map_scan);
     if (qs < 0 || ms < 0) continue;
     const int np = static_cast<int>(f->planar.size()), nq = static_cast<int>(f->point.size());
-    for (int b = 0; b < np; b += kChunk) chunks.push_back({f, qs, ms, b, std::min(np, b + kChunk), 0, 0});
-    for (int b = 0; b < nq; b += kChunk) chunks.push_back({f, qs, ms, 0, 0, b, std::min(nq, b + kChunk)});
+    const int qn = w.next(qs), mn = w.next(ms);
+    for (int b = 0; b < np; b += kChunk) chunks.push_back({f, qs, ms, b, std::min(np, b + kChunk), 0, 0, qn, mn});
+    for (int b = 0; b < nq; b += kChunk) chunks.push_back({f, qs, ms, 0, 0, b, std::min(nq, b + kChunk), qn, mn});
   }
   return chunks;
 }
@@ -54,7 +59,43 @@ Eigen::VectorXd term_error(const Window& w, const std::vector<Pose>& poses, cons
   return e;
 }
 
+// Each slot's side of a factor at `poses` (linked sweeps with their motion, the others
+// unlinked) and the keypoints its factors use: the window's own, or for a linked sweep its
+// raw ones deskewed along its motion (into the window's scratch, not reallocated).
+struct Sides {
+  std::vector<SweepSide> side;
+  std::vector<const Features*> features;
+};
+Sides sweep_sides(const Window& w, const std::vector<Pose>& poses) {
+  Sides out{std::vector<SweepSide>(w.links.size()), w.features};
+  if (w.links.empty()) return out;
+  w.deskewed.resize(w.links.size());
+  for (size_t s = 0; s < w.links.size(); ++s) {
+    const SweepLink& l = w.links[s];
+    if (l.next < 0) continue;
+    out.side[s] = {l.times, SweepMotion(sweep_curve(w, poses, static_cast<int>(s)))};
+    deskew(*l.raw, *l.times, out.side[s].motion, w.deskewed[s]);
+    out.features[s] = &w.deskewed[s];
+  }
+  return out;
+}
+
 }  // namespace
+
+SweepCurve sweep_curve(const Window& w, const std::vector<Pose>& poses, int slot) {
+  const SweepLink& l = w.links[static_cast<size_t>(slot)];
+  const Pose& X = poses[static_cast<size_t>(slot)];
+  SweepCurve c;
+  c.nodes = 1;
+  const std::array<int, 3> at = {l.next, l.prev, l.next2};
+  for (size_t j = 0; j < at.size(); ++j) {
+    if (at[j] < 0) continue;
+    c.t[static_cast<size_t>(c.nodes)] = l.dt[j];
+    c.xi[static_cast<size_t>(c.nodes)] = local(X, poses[static_cast<size_t>(at[j])]);
+    ++c.nodes;
+  }
+  return c;
+}
 
 int Window::slot(int scan_id) const {
   const auto it = std::lower_bound(ids.begin(), ids.end(), scan_id);
@@ -67,23 +108,49 @@ DenseSystem linearize(const Window& w, const Terms& terms) {
   sys.H = Eigen::MatrixXd::Zero(n, n);
   sys.g = Eigen::VectorXd::Zero(n);
   const std::vector<Chunk> chunks = make_chunks(w, terms);
+  const Sides sides = sweep_sides(w, w.poses);
   std::vector<PairLinearization> parts(chunks.size());
+  std::vector<SweepPairLinearization> linked(w.links.empty() ? 0 : chunks.size());
   tbb::parallel_for(size_t{0}, chunks.size(), [&](size_t i) {
     const Chunk& c = chunks[i];
-    parts[i] = linearize_pair(planar_of(c), point_of(c), *w.features[static_cast<size_t>(c.qslot)],
-                              *w.features[static_cast<size_t>(c.mslot)], w.poses[static_cast<size_t>(c.qslot)],
-                              w.poses[static_cast<size_t>(c.mslot)], terms.weight, terms.point_weight, terms.robust);
+    const Features& query = *sides.features[static_cast<size_t>(c.qslot)];
+    const Features& map = *sides.features[static_cast<size_t>(c.mslot)];
+    const Pose& Xq = w.poses[static_cast<size_t>(c.qslot)];
+    const Pose& Xm = w.poses[static_cast<size_t>(c.mslot)];
+    if (c.qnext < 0 && c.mnext < 0) {
+      parts[i] = linearize_pair(planar_of(c), point_of(c), query, map, Xq, Xm, terms.weight, terms.point_weight,
+                                terms.robust);
+    } else {
+      linked[i] = linearize_sweep_pair(planar_of(c), point_of(c), query, map, Xq, Xm, terms.weight,
+                                       terms.point_weight, terms.robust, sides.side[static_cast<size_t>(c.qslot)],
+                                       sides.side[static_cast<size_t>(c.mslot)]);
+    }
   });
   // Serial, ordered accumulation: deterministic whatever the thread count.
   for (size_t i = 0; i < chunks.size(); ++i) {
-    const int q = 6 * chunks[i].qslot, m = 6 * chunks[i].mslot;
-    const PairLinearization& p = parts[i];
-    sys.H.block<6, 6>(q, q) += p.H.block<6, 6>(0, 0);
-    sys.H.block<6, 6>(q, m) += p.H.block<6, 6>(0, 6);
-    sys.H.block<6, 6>(m, q) += p.H.block<6, 6>(6, 0);
-    sys.H.block<6, 6>(m, m) += p.H.block<6, 6>(6, 6);
-    sys.g.segment<6>(q) += p.g.head<6>();
-    sys.g.segment<6>(m) += p.g.tail<6>();
+    const Chunk& c = chunks[i];
+    if (c.qnext < 0 && c.mnext < 0) {
+      const int q = 6 * c.qslot, m = 6 * c.mslot;
+      const PairLinearization& p = parts[i];
+      sys.H.block<6, 6>(q, q) += p.H.block<6, 6>(0, 0);
+      sys.H.block<6, 6>(q, m) += p.H.block<6, 6>(0, 6);
+      sys.H.block<6, 6>(m, q) += p.H.block<6, 6>(6, 0);
+      sys.H.block<6, 6>(m, m) += p.H.block<6, 6>(6, 6);
+      sys.g.segment<6>(q) += p.g.head<6>();
+      sys.g.segment<6>(m) += p.g.tail<6>();
+      sys.cost += p.cost;
+      continue;
+    }
+    // Blocks [query, query next, map, map next]; two of them may be the same slot.
+    const std::array<int, 4> slot = {c.qslot, c.qnext, c.mslot, c.mnext};
+    const SweepPairLinearization& p = linked[i];
+    for (int a = 0; a < 4; ++a) {
+      if (slot[a] < 0) continue;
+      sys.g.segment<6>(6 * slot[a]) += p.g.segment<6>(6 * a);
+      for (int b = 0; b < 4; ++b) {
+        if (slot[b] >= 0) sys.H.block<6, 6>(6 * slot[a], 6 * slot[b]) += p.H.block<6, 6>(6 * a, 6 * b);
+      }
+    }
     sys.cost += p.cost;
   }
   std::vector<int> slots;
@@ -106,12 +173,13 @@ DenseSystem linearize(const Window& w, const Terms& terms) {
 
 double total_cost(const Window& w, const std::vector<Pose>& poses, const Terms& terms) {
   const std::vector<Chunk> chunks = make_chunks(w, terms);
+  const Sides sides = sweep_sides(w, poses);
   std::vector<double> parts(chunks.size(), 0.0);
   tbb::parallel_for(size_t{0}, chunks.size(), [&](size_t i) {
     const Chunk& c = chunks[i];
-    parts[i] = pair_cost(planar_of(c), point_of(c), *w.features[static_cast<size_t>(c.qslot)], *w.features[static_cast<size_t>(c.mslot)],
-                         poses[static_cast<size_t>(c.qslot)], poses[static_cast<size_t>(c.mslot)], terms.weight,
-                         terms.point_weight, terms.robust);
+    parts[i] = pair_cost(planar_of(c), point_of(c), *sides.features[static_cast<size_t>(c.qslot)],
+                         *sides.features[static_cast<size_t>(c.mslot)], poses[static_cast<size_t>(c.qslot)],
+                         poses[static_cast<size_t>(c.mslot)], terms.weight, terms.point_weight, terms.robust);
   });
   double cost = 0.0;
   for (double p : parts) cost += p;

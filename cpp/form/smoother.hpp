@@ -3,8 +3,10 @@
 // on the dense normal equations. The window is small (tens of poses) and every pose is
 // connected to most others, so a dense solve is both simpler and faster than a sparse one.
 #include <Eigen/Core>
+#include <array>
 #include <vector>
 
+#include "form/deskew.hpp"
 #include "form/factors.hpp"
 #include "form/lie.hpp"
 
@@ -21,14 +23,33 @@ struct LinearTerm {
   bool empty() const { return scans.empty(); }
 };
 
+// Beyond the paper (Config::joint_deskew): a sweep whose next scan is in the window moves
+// at the constant velocity of the chord between the two poses, so its keypoints are
+// deskewed from `raw` at every linearization and cost evaluation (along the curve through
+// the linked poses, sweep_curve.hpp), and each depends on both poses (sweep_factor.hpp).
+struct SweepLink {
+  int next = -1;                        // slot of the next scan; -1: features are fixed
+  int prev = -1, next2 = -1;            // slots of the scans before and after next, or -1
+  std::array<double, 3> dt{};           // stamps of next, prev, next2 minus this one [s]
+  const Features* raw = nullptr;        // keypoints as measured
+  const FeatureTimes* times = nullptr;  // their offsets from the sweep start [s]
+};
+
 // The poses the solver works on. `ids` is sorted; slot i holds scan ids[i].
 struct Window {
   std::vector<int> ids;
   std::vector<Pose> poses;
   std::vector<const Features*> features;
-  int slot(int scan_id) const;  // -1 when the scan is not in the window
+  std::vector<SweepLink> links;  // empty (every sweep fixed) or one per slot
+  // Scratch for the linked sweeps' keypoints deskewed at the poses being evaluated (one
+  // per slot, reused by every linearize() and total_cost() on this window).
+  mutable std::vector<Features> deskewed;
+  int slot(int scan_id) const;   // -1 when the scan is not in the window
   int size() const { return static_cast<int>(ids.size()); }
+  int next(int slot) const { return links.empty() ? -1 : links[static_cast<size_t>(slot)].next; }
 };
+// The sweep's motion at `poses` (deskew.hpp): the polynomial through its linked poses.
+SweepCurve sweep_curve(const Window& w, const std::vector<Pose>& poses, int slot);
 
 struct Terms {
   std::vector<const PairFactor*> factors;

@@ -108,6 +108,11 @@ void Estimator::Impl::optimize(int k) {
   motion = motion && velocity_gate_open(motion_prior);
   scans.back().velocity_estimated = stats.velocity_estimated = motion;
   icp_floor_ms = -1.0;
+  // Joint deskew: the loop's new matches see the linked sweeps as last deskewed (the
+  // cached term carries the old factors' coupling to the newest pose); the full solve
+  // below moves them. Deskewing every matched map point at every step cost 3x the time.
+  std::vector<SweepLink> links = std::move(w.links);
+  w.links.clear();
   for (int it = 0; it < config.max_num_rematches; ++it) {
     auto t0 = Clock::now();
     const auto t_iteration = t0;
@@ -155,6 +160,7 @@ void Estimator::Impl::optimize(int k) {
   if (icp_floor_ms < 0) icp_floor_ms = icp_end_ms;
 
   // Full nonlinear solve with every factor relinearized.
+  w.links = std::move(links);
   const auto t0 = Clock::now();
   // Filtering ablation: the other poses are fixed, so their factors are constant.
   Terms all = config.disable_smoothing ? make_terms() : old_terms;

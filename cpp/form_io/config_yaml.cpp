@@ -36,6 +36,7 @@ const std::vector<Param>& params() {
       {"normal_search_columns", &Config::normal_search_columns, "half-width of the adjacent-scanline search for normals (<= 0: whole row)"},
       {"deskew", &Config::deskew, "deskew keypoints within each sweep from the window's motion (needs point times)"},
       {"estimate_scan_velocity", &Config::estimate_scan_velocity, "estimate the newest scan's velocity from its distortion, with its pose"},
+      {"joint_deskew", &Config::joint_deskew, "deskew each window scan with the chord to the next pose inside the smoother"},
       {"scan_velocity_gate_deg", &Config::scan_velocity_gate_deg, "estimate a scan's velocity only when the angular velocity changes by more than this RMS per sweep [deg/s] (0 = always)"},
       {"min_range", &Config::min_range, "returns closer than this are ignored [m]"},
       {"max_range", &Config::max_range, "returns farther than this are ignored [m]"},

@@ -1,0 +1,174 @@
+#include "form/sweep_factor.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+
+namespace form {
+
+namespace {
+
+// A keypoint of one side as the residual sees it: (point, normal) and, when linked, the
+// weights of the own and the next pose and the sensor's offset from the
+// sweep start at the keypoint's time (the lever arm its rotation turns about).
+struct SidePoint {
+  Eigen::Vector3d p, n;
+  double own = 1.0, next = 0.0;
+  Eigen::Vector3d offset = Eigen::Vector3d::Zero();
+};
+
+SidePoint planar_point(const SweepSide& side, const Features& f, int i) {
+  const size_t k = static_cast<size_t>(i);
+  SidePoint s{f.planar_points[k], f.planar_normals[k]};
+  if (side.linked()) {
+    const double tau = side.times->planar[k];
+    s.own = side.motion.own_weight(tau);
+    s.next = side.motion.next_weight(tau);
+    s.offset = side.motion.offset(tau);
+  }
+  return s;
+}
+
+SidePoint point_point(const SweepSide& side, const Features& f, int i) {
+  const size_t k = static_cast<size_t>(i);
+  SidePoint s{f.point_points[k], Eigen::Vector3d::Zero()};
+  if (side.linked()) {
+    const double tau = side.times->point[k];
+    s.own = side.motion.own_weight(tau);
+    s.next = side.motion.next_weight(tau);
+    s.offset = side.motion.offset(tau);
+  }
+  return s;
+}
+
+// Time bins per linked sweep for the Hessian (see below).
+constexpr int kBins = 4;
+int time_bin(const SweepSide& side, double tau) {
+  if (!side.linked()) return 0;
+  const int b = static_cast<int>(tau / side.motion.span() * kBins);
+  return std::clamp(b, 0, kBins - 1);
+}
+// The own and next weights at a bin's centre ({1, 0} unlinked).
+std::array<double, 2> bin_weights(const SweepSide& side, int bin) {
+  if (!side.linked()) return {1.0, 0.0};
+  const double tau = (bin + 0.5) * side.motion.span() / kBins;
+  return {side.motion.own_weight(tau), side.motion.next_weight(tau)};
+}
+
+}  // namespace
+
+SweepPairLinearization linearize_sweep_pair(std::span<const Match> planar, std::span<const Match> point,
+                                            const Features& query, const Features& map, const Pose& Xq,
+                                            const Pose& Xm, double planar_weight, double point_weight,
+                                            const RobustLoss& loss, const SweepSide& qside, const SweepSide& mside) {
+  SweepPairLinearization out;
+  const bool robust = loss.active();
+  // The gradient is exact, match by match. The Hessian only steers the steps, so it is
+  // accumulated per pair of time bins (of the query's and the map's keypoint) on the
+  // 12 columns [J_q, J_m], as factors.cpp does, and spread over the four poses with the
+  // weights at the bins' centres: a 24-column product per match cost 8x the time.
+  constexpr int kRows = 96;
+  Eigen::Matrix<double, kRows, 12> J;
+  Matrix12d H12 = Matrix12d::Zero();
+  int rows = 0;
+  auto fold = [&] {
+    if (rows == 0) return;
+    H12.selfadjointView<Eigen::Upper>().rankUpdate(J.topRows(rows).transpose());
+    rows = 0;
+  };
+  auto spread = [&](int pair) {
+    fold();
+    H12.triangularView<Eigen::StrictlyLower>() = H12.transpose();
+    const std::array<double, 2> a = bin_weights(qside, pair / kBins), b = bin_weights(mside, pair % kBins);
+    const std::array<double, 4> c = {a[0], a[1], b[0], b[1]};
+    for (int i = 0; i < 4; ++i) {
+      for (int j = 0; j < 4; ++j) {
+        out.H.block<6, 6>(6 * i, 6 * j) += (c[static_cast<size_t>(i)] * c[static_cast<size_t>(j)]) *
+                                           H12.block<6, 6>(6 * (i / 2), 6 * (j / 2));
+      }
+    }
+    H12.setZero();
+  };
+  // sqrt of weight x IRLS weight of a residual with squared whitened norm s; adds its cost.
+  auto row_scale = [&](double w, double s, double scale) {
+    if (!robust) {
+      out.cost += 0.5 * s;
+      return std::sqrt(w);
+    }
+    out.cost += 0.5 * robust_rho(loss.kernel, s, scale);
+    return std::sqrt(w * robust_weight(loss.kernel, s, scale));
+  };
+  // Matches visited in order of their bin pair (a counting sort per slice of matches).
+  constexpr int kSlice = 1024, kPairs = kBins * kBins;
+  std::array<int, kSlice> order;
+  std::array<unsigned char, kSlice> pair_of;
+  auto by_pair = [&](auto matches, auto time_q, auto time_m, auto visit) {
+    for (size_t begin = 0; begin < matches.size(); begin += kSlice) {
+      const int n = static_cast<int>(std::min<size_t>(kSlice, matches.size() - begin));
+      std::array<int, kPairs + 1> start{};
+      for (int i = 0; i < n; ++i) {
+        const Match& m = matches[begin + static_cast<size_t>(i)];
+        const int p = time_bin(qside, time_q(m)) * kBins + time_bin(mside, time_m(m));
+        pair_of[static_cast<size_t>(i)] = static_cast<unsigned char>(p);
+        ++start[static_cast<size_t>(p) + 1];
+      }
+      for (int p = 0; p < kPairs; ++p) start[static_cast<size_t>(p) + 1] += start[static_cast<size_t>(p)];
+      std::array<int, kPairs + 1> fill = start;
+      for (int i = 0; i < n; ++i) order[static_cast<size_t>(fill[pair_of[static_cast<size_t>(i)]]++)] = i;
+      for (int p = 0; p < kPairs; ++p) {
+        if (start[static_cast<size_t>(p)] == start[static_cast<size_t>(p) + 1]) continue;
+        for (int k = start[static_cast<size_t>(p)]; k < start[static_cast<size_t>(p) + 1]; ++k)
+          visit(matches[begin + static_cast<size_t>(order[static_cast<size_t>(k)])]);
+        spread(p);
+      }
+    }
+  };
+  auto planar_time = [](const SweepSide& side, int i) {
+    return side.linked() ? static_cast<double>(side.times->planar[static_cast<size_t>(i)]) : 0.0;
+  };
+  auto point_time = [](const SweepSide& side, int i) {
+    return side.linked() ? static_cast<double>(side.times->point[static_cast<size_t>(i)]) : 0.0;
+  };
+  Row6 Jq, Jm;
+  by_pair(
+      planar, [&](const Match& m) { return planar_time(qside, m.query); },
+      [&](const Match& m) { return planar_time(mside, m.map); },
+      [&](const Match& m) {
+        const SidePoint a = planar_point(qside, query, m.query), b = planar_point(mside, map, m.map);
+        const double res = planar_residual(Xq, Xm, a.p, b.p, b.n, &Jq, &Jm);
+        // A linked keypoint turns about the sensor's position at its own time, not the sweep start.
+        Jq.head<3>() -= a.offset.cross(Jq.tail<3>()).transpose();
+        Jm.head<3>() -= b.n.cross(b.offset).transpose();
+        const double sw = row_scale(planar_weight, planar_weight * res * res, loss.planar_scale);
+        const double gr = sw * sw * res;
+        out.g.segment<6>(0) += (gr * a.own) * Jq.transpose();
+        out.g.segment<6>(6) += (gr * a.next) * Jq.transpose();
+        out.g.segment<6>(12) += (gr * b.own) * Jm.transpose();
+        out.g.segment<6>(18) += (gr * b.next) * Jm.transpose();
+        J.row(rows) << sw * Jq, sw * Jm;
+        if (++rows == kRows) fold();
+      });
+  Matrix36 Jq3, Jm3;
+  by_pair(
+      point, [&](const Match& m) { return point_time(qside, m.query); },
+      [&](const Match& m) { return point_time(mside, m.map); },
+      [&](const Match& m) {
+        if (rows + 3 > kRows) fold();
+        const SidePoint a = point_point(qside, query, m.query), b = point_point(mside, map, m.map);
+        const Eigen::Vector3d res = point_residual(Xq, Xm, a.p, b.p, &Jq3, &Jm3);
+        Jq3.leftCols<3>() += Xq.linear() * skew(a.offset);
+        Jm3.leftCols<3>() -= Xm.linear() * skew(b.offset);
+        const double sw = row_scale(point_weight, point_weight * res.squaredNorm(), loss.point_scale);
+        const Eigen::Vector3d gr = (sw * sw) * res;
+        out.g.segment<6>(0) += a.own * (Jq3.transpose() * gr);
+        out.g.segment<6>(6) += a.next * (Jq3.transpose() * gr);
+        out.g.segment<6>(12) += b.own * (Jm3.transpose() * gr);
+        out.g.segment<6>(18) += b.next * (Jm3.transpose() * gr);
+        J.block<3, 6>(rows, 0) = sw * Jq3;
+        J.block<3, 6>(rows, 6) = sw * Jm3;
+        rows += 3;
+      });
+  return out;
+}
+
+}  // namespace form

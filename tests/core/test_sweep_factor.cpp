@@ -1,0 +1,181 @@
+// Joint deskew (Config::joint_deskew): a sweep linked to the next window pose is deskewed
+// along the curve through the poses, inside the solver. Checked: the Lagrange curve
+// (hand-computed values), the linearization's gradient against finite differences of the
+// cost (the interpolated Jacobians), and a solve that recovers a moving sweep's start and
+// end poses from its distortion alone.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "form/smoother.hpp"
+#include "form/sweep_factor.hpp"
+
+namespace form {
+namespace {
+
+constexpr double kSweep = 0.1;  // [s]
+
+Vector6d twist(double a, double b, double c, double d, double e, double f) {
+  return (Vector6d() << a, b, c, d, e, f).finished();
+}
+
+TEST(SweepCurve, TwoNodesAreConstantVelocity) {
+  SweepCurve c;
+  c.nodes = 2;
+  c.t = {0.0, kSweep, 0.0, 0.0};
+  c.xi[1] = twist(0.01, -0.02, 0.05, 1.0, 0.2, -0.1);
+  // 0.03 s of a 0.1 s chord: 30 % of it, the own pose's weight 0.7.
+  EXPECT_TRUE(curve_at(c, 0.03).isApprox(0.3 * c.xi[1], 1e-12));
+  EXPECT_NEAR(curve_weight(c, 0, 0.03), 0.7, 1e-12);
+  EXPECT_NEAR(curve_weight(c, 1, 0.03), 0.3, 1e-12);
+}
+
+TEST(SweepCurve, FourNodesFollowACubicExactly) {
+  // xi(t) = a t + b t^2 + c t^3 sampled at -0.1, 0 (zero), 0.1 and 0.2 s.
+  const Vector6d a = twist(0.2, 0.1, -0.3, 5.0, 1.0, 0.5), b = twist(3.0, -2.0, 1.0, 10.0, 0.0, -4.0),
+                 c3 = twist(-20.0, 5.0, 8.0, 30.0, -10.0, 0.0);
+  const auto xi = [&](double t) -> Vector6d { return a * t + b * t * t + c3 * t * t * t; };
+  SweepCurve c;
+  c.nodes = 4;
+  c.t = {0.0, 0.1, -0.1, 0.2};
+  for (int j = 1; j < 4; ++j) c.xi[static_cast<size_t>(j)] = xi(c.t[static_cast<size_t>(j)]);
+  for (double t : {0.0, 0.013, 0.05, 0.0999}) {
+    EXPECT_LT((curve_at(c, t) - xi(t)).norm(), 1e-12) << t;
+    double sum = 0.0;
+    for (int j = 0; j < 4; ++j) sum += curve_weight(c, j, t);
+    EXPECT_NEAR(sum, 1.0, 1e-12);
+  }
+  // Hand-computed at t = 0.05 (half way): the own and next weights are 9/16, the outer -1/16.
+  EXPECT_NEAR(curve_weight(c, 0, 0.05), 0.5625, 1e-12);
+  EXPECT_NEAR(curve_weight(c, 1, 0.05), 0.5625, 1e-12);
+  EXPECT_NEAR(curve_weight(c, 2, 0.05), -0.0625, 1e-12);
+}
+
+TEST(SweepMotion, EvaluatesTheCurveAndItsWeights) {
+  SweepCurve c;
+  c.nodes = 4;
+  c.t = {0.0, 0.1, -0.1, 0.2};
+  c.xi[1] = twist(0.02, -0.01, 0.08, 1.4, 0.1, 0.05);
+  c.xi[2] = twist(-0.015, 0.012, -0.07, -1.2, -0.12, 0.02);
+  c.xi[3] = twist(0.05, -0.03, 0.15, 2.9, 0.15, 0.0);
+  const SweepMotion m(c);
+  for (double t : {0.0, 0.02, 0.05, 0.09}) {
+    EXPECT_LT((m.xi(t) - curve_at(c, t)).norm(), 1e-12) << t;
+    EXPECT_NEAR(m.own_weight(t), curve_weight(c, 0, t), 1e-12);
+    EXPECT_NEAR(m.next_weight(t), curve_weight(c, 1, t), 1e-12);
+    // The series rotation equals Rodrigues' formula.
+    const Pose exact = retract(Pose::Identity(), curve_at(c, t));
+    EXPECT_LT((m.at(t).matrix() - exact.matrix()).norm(), 1e-12) << t;
+  }
+}
+
+// Three walls and a floor; a sweep of them measured from `start` while moving at body
+// velocity `v` (point i at time tau_i), matched one to one against the same points taken
+// from the identity (the map scan).
+struct Scene {
+  Features map, raw;
+  FeatureTimes times;
+  PairFactor factor;
+};
+Scene make_scene(const Pose& start, const Vector6d& v, bool with_points) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-6.0, 6.0), t(0.0, kSweep);
+  Scene s;
+  s.factor.query_scan = 1;
+  s.factor.map_scan = 0;
+  for (int i = 0; i < 2400; ++i) {
+    Eigen::Vector3d P, n;
+    switch (i % 4) {
+      case 0: P = {u(rng), u(rng), -1.5}; n = {0, 0, 1}; break;
+      case 1: P = {9.0, u(rng), 0.5 * u(rng)}; n = {-1, 0, 0}; break;
+      case 2: P = {u(rng), 8.0, 0.5 * u(rng)}; n = {0, -1, 0}; break;
+      default: P = {u(rng), -7.0, 0.5 * u(rng)}; n = {0, 1, 0}; break;
+    }
+    const double tau = t(rng);
+    const Pose at = start * motion_at(v, tau);
+    s.map.planar_points.push_back(P);
+    s.map.planar_normals.push_back(n);
+    s.map.planar_index.push_back(i);
+    s.raw.planar_points.push_back(at.inverse() * P);
+    s.raw.planar_normals.push_back(at.linear().transpose() * n);
+    s.raw.planar_index.push_back(i);
+    s.times.planar.push_back(static_cast<float>(tau));
+    s.factor.planar.push_back({i, i});
+    if (with_points && i % 8 == 0) {
+      const int k = static_cast<int>(s.raw.point_points.size());
+      s.map.point_points.push_back(P);
+      s.raw.point_points.push_back(at.inverse() * P);
+      s.raw.point_index.push_back(i);
+      s.times.point.push_back(static_cast<float>(tau));
+      s.factor.point.push_back({k, k});
+    }
+  }
+  return s;
+}
+
+// Slots: 0 the map scan (identity), 1 the sweep, linked to 2 (the next sweep's start).
+Window linked_window(const Scene& s, const std::vector<Pose>& poses, Features& unused) {
+  Window w;
+  w.ids = {0, 1, 2};
+  w.poses = poses;
+  w.features = {&s.map, &unused, &unused};  // slot 1 is deskewed from raw by the solver
+  w.links.resize(3);
+  w.links[1].next = 2;
+  w.links[1].dt[0] = kSweep;
+  w.links[1].raw = &s.raw;
+  w.links[1].times = &s.times;
+  return w;
+}
+
+TEST(JointDeskew, GradientMatchesFiniteDifferences) {
+  const Vector6d v = twist(0.1, -0.2, 0.5, 4.0, 0.5, 0.2);
+  const Pose start = retract(Pose::Identity(), twist(0.01, 0.02, 0.05, 0.3, -0.2, 0.1));
+  const Scene s = make_scene(start, v, true);
+  // Off the solution: the sweep start and end both disturbed.
+  const Pose X1 = retract(start, twist(0.003, -0.002, 0.004, 0.02, 0.03, -0.01));
+  const Pose X2 = retract(start * motion_at(v, kSweep), twist(-0.002, 0.004, 0.003, -0.03, 0.01, 0.02));
+  Features unused;
+  const Window w = linked_window(s, {Pose::Identity(), X1, X2}, unused);
+  Terms terms;
+  terms.factors = {&s.factor};
+  terms.weight = 100.0;
+  terms.point_weight = 10.0;
+  const DenseSystem sys = linearize(w, terms);
+  EXPECT_NEAR(sys.cost, total_cost(w, w.poses, terms), 1e-9 * sys.cost);
+  Eigen::VectorXd numeric(18);
+  const double h = 1e-6;
+  for (int k = 0; k < 18; ++k) {
+    std::vector<Pose> plus = w.poses, minus = w.poses;
+    const Vector6d e = Vector6d::Unit(k % 6) * h;
+    plus[static_cast<size_t>(k / 6)] = retract(plus[static_cast<size_t>(k / 6)], e);
+    minus[static_cast<size_t>(k / 6)] = retract(minus[static_cast<size_t>(k / 6)], -e);
+    numeric[k] = (total_cost(w, plus, terms) - total_cost(w, minus, terms)) / (2 * h);
+  }
+  // The interpolated Jacobians leave out terms of the order of the rotation between the
+  // two poses (0.05 rad here): a few percent of the gradient.
+  for (int slot = 0; slot < 3; ++slot) {
+    const Vector6d a = sys.g.segment<6>(6 * slot), n = numeric.segment<6>(6 * slot);
+    EXPECT_LT((a - n).norm(), 0.05 * n.norm()) << "slot " << slot << "\n" << a.transpose() << "\n" << n.transpose();
+  }
+  // The end pose is only seen through the sweep's distortion, and it is seen.
+  EXPECT_GT(numeric.segment<6>(12).norm(), 0.1 * numeric.segment<6>(6).norm());
+}
+
+TEST(JointDeskew, SolveRecoversTheSweepsStartAndEnd) {
+  const Vector6d v = twist(0.05, -0.1, 0.8, 6.0, 0.5, 0.2);  // a turning car
+  const Pose start = retract(Pose::Identity(), twist(0.01, 0.02, 0.1, 0.4, -0.2, 0.1));
+  const Scene s = make_scene(start, v, false);
+  Features unused;
+  // From the start pose predicted at rest and the end where the start is: no motion known.
+  Window w = linked_window(s, {Pose::Identity(), Pose::Identity(), Pose::Identity()}, unused);
+  Terms terms;
+  terms.factors = {&s.factor};
+  terms.weight = 100.0;
+  solve(w, terms, {0, 1, 1}, 30);
+  const Pose end = start * motion_at(v, kSweep);
+  EXPECT_LT(local(w.poses[1], start).norm(), 1e-4) << local(w.poses[1], start).transpose();
+  EXPECT_LT(local(w.poses[2], end).norm(), 1e-3) << local(w.poses[2], end).transpose();
+}
+
+}  // namespace
+}  // namespace form
