@@ -46,6 +46,7 @@ struct WindowScan {
   FeatureTimes times;
   Vector6d velocity = Vector6d::Zero();  // body velocity over the sweep
   bool velocity_estimated = false;       // from the scan's own distortion (scan_motion.hpp)
+  bool joint = false;                    // deskewed in the smoother (Config::joint_deskew)
   // ((estimate - chord to the next pose) * sweep time)^2 once the next pose is known, for
   // the covariance (estimated_distortion_covariance).
   std::optional<Vector6d> velocity_check;
@@ -197,6 +198,7 @@ struct Estimator::Impl {
         s.velocity_check = ((s.velocity - chord) * (scans[i + 1].stamp - s.stamp)).cwiseAbs2();
       }
       s.velocity = chord;
+      s.joint = true;
       deskew(s.raw, s.times, SweepMotion(sweep_curve(w, w.poses, static_cast<int>(i))), s.features);
     }
   }

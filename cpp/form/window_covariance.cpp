@@ -68,7 +68,13 @@ void Estimator::Impl::update_covariance(const DenseSystem& sys, const Window& w,
       if (s.velocity_estimated && s.velocity_check) checks.push_back(*s.velocity_check);
     const Matrix6d estimated = checks.empty() ? lagged : estimated_distortion_covariance(checks);
     std::vector<Matrix6d> D;
-    for (int s : slots) D.push_back(scans[static_cast<size_t>(s)].velocity_estimated ? estimated : lagged);
+    // A sweep deskewed in the smoother (joint_deskew) has its deskew as a function of the
+    // poses, so the information holds its error: no offset (measured, rel5 NEES handheld
+    // 1.6, ATV 11.8 with none; 1.0 / 9.0 with the estimate's D: conservative 6x on handheld).
+    for (int s : slots) {
+      const WindowScan& x = scans[static_cast<size_t>(s)];
+      D.push_back(x.joint ? Matrix6d::Zero() : x.velocity_estimated ? estimated : lagged);
+    }
     conditional = WindowCovariance(select(Hs), select(F), std::move(D), ids, config.covariance_scale);
   }
   if (held) {

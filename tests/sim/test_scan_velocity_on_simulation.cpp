@@ -60,7 +60,7 @@ TEST(ScanVelocityOnSimulation, HandheldWalkIsMoreAccurate) {
   const GateRun r = on_and_off(s);
   std::printf("campus/os1-64/handheld 4 s, scan-to-scan error: previous velocity %.4f m, estimated %.4f m (%.0f%% of scans)\n",
               r.e_off, r.e_on, 100 * r.share);
-  EXPECT_LT(r.e_on, 0.7 * r.e_off);  // measured 0.0092 against 0.0136 m
+  EXPECT_LT(r.e_on, 0.7 * r.e_off);  // measured 0.0047 (0.0092 without joint_deskew) against 0.0136 m
   EXPECT_GT(r.share, 0.9);           // all but the first two scans
 }
 
@@ -78,6 +78,31 @@ TEST(ScanVelocityOnSimulation, GateKeepsTheCarsPrediction) {
   double all = 0;
   step_error(always, s, &all);
   EXPECT_GT(all, 0.9);  // the gate, not something else, decides
+}
+
+// joint_deskew (default): the sweeps whose velocity the gate estimates are then deskewed in
+// the smoother, along the curve through the window poses (measured 10 s, campus seeds 1-3:
+// smoothed RTE_1 1.9-2.4x lower than with the estimate alone; README).
+TEST(JointDeskewOnSimulation, HandheldWalkIsMoreAccurate) {
+  const sim::Simulator s(sim::sim_case("campus", "os1-64", "handheld", 4.0));
+  Config on;
+  on.num_threads = 1;
+  Config off = on;
+  off.joint_deskew = false;
+  const double e_on = step_error(on, s), e_off = step_error(off, s);
+  std::printf("campus/os1-64/handheld 4 s, scan-to-scan error: estimate only %.4f m, joint deskew %.4f m\n", e_off,
+              e_on);
+  EXPECT_LT(e_on, 0.75 * e_off);
+}
+
+// Where the gate stays shut nothing is linked: a car's trajectory is the same bit for bit.
+TEST(JointDeskewOnSimulation, CarWithTheGateShutIsUnchanged) {
+  const sim::Simulator s(sim::sim_case("urban", "hdl64", "car", 3.0));
+  Config on;
+  on.num_threads = 1;
+  Config off = on;
+  off.joint_deskew = false;
+  EXPECT_EQ(step_error(on, s), step_error(off, s));
 }
 
 }  // namespace
