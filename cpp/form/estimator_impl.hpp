@@ -174,15 +174,17 @@ struct Estimator::Impl {
     }
     return w;
   }
-  // Config::joint_deskew: the sweep moves at the chord to the next scan's pose.
+  // Config::joint_deskew: whether window scan i is deskewed in the smoother (its next scan
+  // is in the window).
   bool linked(size_t i) const {
+    if (!config.joint_deskew) return false;
     // Not before the newest pose is predicted with a velocity (from the third scan): a sweep
     // tied to a pose predicted from rest pulls it off (measured: 0.17-0.9 m on a car's first steps).
     if (next_id < 2) return false;
     // Only sweeps whose velocity the gate estimated (fast-changing motion): where it stays
     // shut (cars) the chord repair below was as accurate, and cheaper (measured, README).
     if (!scans[i].velocity_estimated) return false;
-    return config.joint_deskew && scans[i].deskewed() && i + 1 < scans.size() && scans[i + 1].id == scans[i].id + 1 &&
+    return scans[i].deskewed() && i + 1 < scans.size() && scans[i + 1].id == scans[i].id + 1 &&
            scans[i + 1].stamp > scans[i].stamp;
   }
   // The solved poses; linked sweeps keep the keypoints deskewed at them (matching and the

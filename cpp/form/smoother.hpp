@@ -24,9 +24,9 @@ struct LinearTerm {
 };
 
 // Beyond the paper (Config::joint_deskew): a sweep whose next scan is in the window moves
-// at the constant velocity of the chord between the two poses, so its keypoints are
-// deskewed from `raw` at every linearization and cost evaluation (along the curve through
-// the linked poses, sweep_curve.hpp), and each depends on both poses (sweep_factor.hpp).
+// along the curve through its linked poses (sweep_curve.hpp), so its keypoints are deskewed
+// from `raw` at every linearization and cost evaluation, and each depends on its own and
+// the next pose (sweep_factor.hpp).
 struct SweepLink {
   int next = -1;                        // slot of the next scan; -1: features are fixed
   int prev = -1, next2 = -1;            // slots of the scans before and after next, or -1
@@ -42,13 +42,14 @@ struct Window {
   std::vector<const Features*> features;
   std::vector<SweepLink> links;  // empty (every sweep fixed) or one per slot
   // Scratch for the linked sweeps' keypoints deskewed at the poses being evaluated (one
-  // per slot, reused by every linearize() and total_cost() on this window).
+  // per slot, reused by every linearize() and total_cost() on this window, so one window
+  // is solved by one caller at a time).
   mutable std::vector<Features> deskewed;
   int slot(int scan_id) const;   // -1 when the scan is not in the window
   int size() const { return static_cast<int>(ids.size()); }
   int next(int slot) const { return links.empty() ? -1 : links[static_cast<size_t>(slot)].next; }
 };
-// The sweep's motion at `poses` (deskew.hpp): the polynomial through its linked poses.
+// The sweep's motion at `poses`: the polynomial through its linked poses.
 SweepCurve sweep_curve(const Window& w, const std::vector<Pose>& poses, int slot);
 
 struct Terms {

@@ -109,8 +109,8 @@ void Estimator::Impl::optimize(int k) {
   scans.back().velocity_estimated = stats.velocity_estimated = motion;
   icp_floor_ms = -1.0;
   // Joint deskew: the loop's new matches see the linked sweeps as last deskewed (the
-  // cached term carries the old factors' coupling to the newest pose); the full solve
-  // below moves them. Deskewing every matched map point at every step cost 3x the time.
+  // cached term carries the old factors' coupling to the newest pose), so the loop costs
+  // what it costs without the option; the full solve below moves them.
   std::vector<SweepLink> links = std::move(w.links);
   w.links.clear();
   for (int it = 0; it < config.max_num_rematches; ++it) {
