@@ -66,7 +66,8 @@ SweepPairLinearization linearize_sweep_pair(std::span<const Match> planar, std::
   // The gradient is exact, match by match. The Hessian only steers the steps, so it is
   // accumulated per pair of time bins (of the query's and the map's keypoint) on the
   // 12 columns [J_q, J_m], as factors.cpp does, and spread over the four poses with the
-  // weights at the bins' centres: a 24-column product per match cost 8x the time.
+  // weights at the bins' centres, a 12-column product per match instead of 24 (one bin
+  // took 10 LM iterations where four take 3.4, measured on a campus walk).
   constexpr int kRows = 96;
   Eigen::Matrix<double, kRows, 12> J;
   Matrix12d H12 = Matrix12d::Zero();
