@@ -74,9 +74,13 @@ Sides sweep_sides(const Window& w, const std::vector<Pose>& poses) {
     const SweepLink& l = w.links[s];
     if (l.next < 0) continue;
     out.side[s] = {l.times, SweepMotion(sweep_curve(w, poses, static_cast<int>(s)))};
-    deskew(*l.raw, *l.times, out.side[s].motion, w.deskewed[s]);
     out.features[s] = &w.deskewed[s];
   }
+  // One task per sweep (each deskew is also split over its points).
+  tbb::parallel_for(size_t{0}, w.links.size(), [&](size_t s) {
+    const SweepLink& l = w.links[s];
+    if (l.next >= 0) deskew(*l.raw, *l.times, out.side[s].motion, w.deskewed[s]);
+  });
   return out;
 }
 
