@@ -20,12 +20,19 @@ FeatureTimes feature_times(const Scan& scan, const Features& f) {
   return t;
 }
 
-void deskew(const Features& raw, const FeatureTimes& times, const Vector6d& velocity, Features& out) {
+namespace {
+// out gets raw's indices and arrays of raw's sizes (kept allocations when reused).
+void size_like(const Features& raw, Features& out) {
   out.planar_index = raw.planar_index;
   out.point_index = raw.point_index;
   out.planar_points.resize(raw.planar_points.size());
   out.planar_normals.resize(raw.planar_normals.size());
   out.point_points.resize(raw.point_points.size());
+}
+}  // namespace
+
+void deskew(const Features& raw, const FeatureTimes& times, const Vector6d& velocity, Features& out) {
+  size_like(raw, out);
   if (times.empty() || velocity.isZero(0.0)) {
     out.planar_points = raw.planar_points;
     out.planar_normals = raw.planar_normals;
@@ -45,11 +52,7 @@ void deskew(const Features& raw, const FeatureTimes& times, const Vector6d& velo
 }
 
 void deskew(const Features& raw, const FeatureTimes& times, const SweepMotion& motion, Features& out) {
-  out.planar_index = raw.planar_index;
-  out.point_index = raw.point_index;
-  out.planar_points.resize(raw.planar_points.size());
-  out.planar_normals.resize(raw.planar_normals.size());
-  out.point_points.resize(raw.point_points.size());
+  size_like(raw, out);
   tbb::parallel_for(tbb::blocked_range<size_t>(0, raw.planar_points.size(), 1024), [&](const auto& r) {
     for (size_t i = r.begin(); i < r.end(); ++i) {
       out.planar_points[i] = raw.planar_points[i];

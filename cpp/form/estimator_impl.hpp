@@ -194,15 +194,19 @@ struct Estimator::Impl {
     for (size_t i = 0; i < scans.size(); ++i) {
       if (!linked(i) || w.links.empty()) continue;
       WindowScan& s = scans[i];
-      const Vector6d chord = velocity_between(s.pose, s.stamp, scans[i + 1].pose, scans[i + 1].stamp);
-      if (s.velocity_estimated && !s.velocity_check) {
-        // The covariance's check of the scan's own estimate (distortion_covariance.hpp).
-        s.velocity_check = ((s.velocity - chord) * (scans[i + 1].stamp - s.stamp)).cwiseAbs2();
-      }
-      s.velocity = chord;
+      check_velocity(s, scans[i + 1]);
+      s.velocity = velocity_between(s.pose, s.stamp, scans[i + 1].pose, scans[i + 1].stamp);
       s.joint = true;
       deskew(s.raw, s.times, SweepMotion(sweep_curve(w, w.poses, static_cast<int>(i))), s.features);
     }
+  }
+
+  // The covariance's check of an estimated velocity against the chord to the next pose,
+  // once (distortion_covariance.hpp).
+  static void check_velocity(WindowScan& s, const WindowScan& next) {
+    if (!s.velocity_estimated || s.velocity_check) return;
+    const Vector6d chord = velocity_between(s.pose, s.stamp, next.pose, next.stamp);
+    s.velocity_check = ((s.velocity - chord) * (next.stamp - s.stamp)).cwiseAbs2();
   }
 
   // Repairs the deskew of the two newest window scans (unless their velocity was
@@ -220,11 +224,7 @@ struct Estimator::Impl {
         // An estimated velocity is the scan's own; the chords of the poses only average it
         // (measured: repairing it with the chord to the next pose lost accuracy on handheld).
         // The chord still checks it, for the covariance.
-        if (forward && !s.velocity_check) {
-          const double T = scans[i + 1].stamp - s.stamp;
-          s.velocity_check =
-              ((s.velocity - velocity_between(s.pose, s.stamp, scans[i + 1].pose, scans[i + 1].stamp)) * T).cwiseAbs2();
-        }
+        if (forward) check_velocity(s, scans[i + 1]);
         continue;
       }
       if (forward) {

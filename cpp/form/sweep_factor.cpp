@@ -17,28 +17,24 @@ struct SidePoint {
   Eigen::Vector3d offset = Eigen::Vector3d::Zero();
 };
 
+// A linked side's weights and offset at the keypoint's time.
+SidePoint with_motion(const SweepSide& side, double tau, SidePoint s) {
+  s.own = side.motion.own_weight(tau);
+  s.next = side.motion.next_weight(tau);
+  s.offset = side.motion.offset(tau);
+  return s;
+}
+
 SidePoint planar_point(const SweepSide& side, const Features& f, int i) {
   const size_t k = static_cast<size_t>(i);
-  SidePoint s{f.planar_points[k], f.planar_normals[k]};
-  if (side.linked()) {
-    const double tau = side.times->planar[k];
-    s.own = side.motion.own_weight(tau);
-    s.next = side.motion.next_weight(tau);
-    s.offset = side.motion.offset(tau);
-  }
-  return s;
+  const SidePoint s{f.planar_points[k], f.planar_normals[k]};
+  return side.linked() ? with_motion(side, side.times->planar[k], s) : s;
 }
 
 SidePoint point_point(const SweepSide& side, const Features& f, int i) {
   const size_t k = static_cast<size_t>(i);
-  SidePoint s{f.point_points[k], Eigen::Vector3d::Zero()};
-  if (side.linked()) {
-    const double tau = side.times->point[k];
-    s.own = side.motion.own_weight(tau);
-    s.next = side.motion.next_weight(tau);
-    s.offset = side.motion.offset(tau);
-  }
-  return s;
+  const SidePoint s{f.point_points[k], Eigen::Vector3d::Zero()};
+  return side.linked() ? with_motion(side, side.times->point[k], s) : s;
 }
 
 // Time bins per linked sweep for the Hessian (see below).

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <utility>
 
 #include "form/estimator.hpp"
 #include "form_sim/simulator.hpp"
@@ -83,13 +84,18 @@ TEST(ScanVelocityOnSimulation, GateKeepsTheCarsPrediction) {
 // joint_deskew (default): the sweeps whose velocity the gate estimates are then deskewed in
 // the smoother, along the curve through the window poses (measured 10 s, campus seeds 1-3:
 // smoothed RTE_1 1.9-2.4x lower than with the estimate alone; README).
-TEST(JointDeskewOnSimulation, HandheldWalkIsMoreAccurate) {
-  const sim::Simulator s(sim::sim_case("campus", "os1-64", "handheld", 4.0));
+// Scan-to-scan errors with the defaults and with joint_deskew off.
+std::pair<double, double> joint_on_off(const sim::Simulator& s) {
   Config on;
   on.num_threads = 1;
   Config off = on;
   off.joint_deskew = false;
-  const double e_on = step_error(on, s), e_off = step_error(off, s);
+  return {step_error(on, s), step_error(off, s)};
+}
+
+TEST(JointDeskewOnSimulation, HandheldWalkIsMoreAccurate) {
+  const sim::Simulator s(sim::sim_case("campus", "os1-64", "handheld", 4.0));
+  const auto [e_on, e_off] = joint_on_off(s);
   std::printf("campus/os1-64/handheld 4 s, scan-to-scan error: estimate only %.4f m, joint deskew %.4f m\n", e_off,
               e_on);
   EXPECT_LT(e_on, 0.75 * e_off);
@@ -98,11 +104,8 @@ TEST(JointDeskewOnSimulation, HandheldWalkIsMoreAccurate) {
 // Where the gate stays shut nothing is linked: a car's trajectory is the same bit for bit.
 TEST(JointDeskewOnSimulation, CarWithTheGateShutIsUnchanged) {
   const sim::Simulator s(sim::sim_case("urban", "hdl64", "car", 3.0));
-  Config on;
-  on.num_threads = 1;
-  Config off = on;
-  off.joint_deskew = false;
-  EXPECT_EQ(step_error(on, s), step_error(off, s));
+  const auto [e_on, e_off] = joint_on_off(s);
+  EXPECT_EQ(e_on, e_off);
 }
 
 }  // namespace
