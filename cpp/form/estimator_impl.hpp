@@ -47,6 +47,7 @@ struct WindowScan {
   Vector6d velocity = Vector6d::Zero();  // body velocity over the sweep
   bool velocity_estimated = false;       // from the scan's own distortion (scan_motion.hpp)
   bool joint = false;                    // deskewed in the smoother (Config::joint_deskew)
+  SweepCurve joint_curve;                // when joint: the curve `features` were deskewed along
   // ((estimate - chord to the next pose) * sweep time)^2 once the next pose is known, for
   // the covariance (estimated_distortion_covariance).
   std::optional<Vector6d> velocity_check;
@@ -170,6 +171,7 @@ struct Estimator::Impl {
         }
         l.raw = &scans[i].raw;
         l.times = &scans[i].times;
+        if (scans[i].joint) l.features_curve = &scans[i].joint_curve;
       }
     }
     return w;
@@ -196,8 +198,17 @@ struct Estimator::Impl {
       WindowScan& s = scans[i];
       check_velocity(s, scans[i + 1]);
       s.velocity = velocity_between(s.pose, s.stamp, scans[i + 1].pose, scans[i + 1].stamp);
+      // The solve's last evaluation was usually at these poses: its scratch holds them.
+      const SweepCurve c = sweep_curve(w, w.poses, static_cast<int>(i));
+      if (!(s.joint && same_curve(c, s.joint_curve))) {
+        if (i < w.deskewed_valid.size() && w.deskewed_valid[i] != 0 && same_curve(c, w.deskewed_curve[i])) {
+          s.features = w.deskewed[i];
+        } else {
+          deskew(s.raw, s.times, SweepMotion(c), s.features);
+        }
+      }
       s.joint = true;
-      deskew(s.raw, s.times, SweepMotion(sweep_curve(w, w.poses, static_cast<int>(i))), s.features);
+      s.joint_curve = c;
     }
   }
 

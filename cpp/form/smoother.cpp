@@ -70,16 +70,27 @@ Sides sweep_sides(const Window& w, const std::vector<Pose>& poses) {
   Sides out{std::vector<SweepSide>(w.links.size()), w.features};
   if (w.links.empty()) return out;
   w.deskewed.resize(w.links.size());
+  w.deskewed_curve.resize(w.links.size());
+  w.deskewed_valid.resize(w.links.size(), 0);
+  std::vector<size_t> todo;
   for (size_t s = 0; s < w.links.size(); ++s) {
     const SweepLink& l = w.links[s];
     if (l.next < 0) continue;
-    out.side[s] = {l.times, SweepMotion(sweep_curve(w, poses, static_cast<int>(s)))};
+    const SweepCurve c = sweep_curve(w, poses, static_cast<int>(s));
+    out.side[s] = {l.times, SweepMotion(c)};
+    // Same curve, same keypoints: most slots' curves do not change between the last cost
+    // evaluation and the next linearization, or between scans.
+    if (l.features_curve != nullptr && same_curve(c, *l.features_curve)) continue;
     out.features[s] = &w.deskewed[s];
+    if (w.deskewed_valid[s] != 0 && same_curve(c, w.deskewed_curve[s])) continue;
+    w.deskewed_curve[s] = c;
+    w.deskewed_valid[s] = 1;
+    todo.push_back(s);
   }
   // One task per sweep (each deskew is also split over its points).
-  tbb::parallel_for(size_t{0}, w.links.size(), [&](size_t s) {
-    const SweepLink& l = w.links[s];
-    if (l.next >= 0) deskew(*l.raw, *l.times, out.side[s].motion, w.deskewed[s]);
+  tbb::parallel_for(size_t{0}, todo.size(), [&](size_t i) {
+    const size_t s = todo[i];
+    deskew(*w.links[s].raw, *w.links[s].times, out.side[s].motion, w.deskewed[s]);
   });
   return out;
 }
@@ -143,6 +154,7 @@ DenseSystem linearize(const Window& w, const Terms& terms) {
       sys.g.segment<6>(q) += p.g.head<6>();
       sys.g.segment<6>(m) += p.g.tail<6>();
       sys.cost += p.cost;
+      sys.factor_cost += p.cost;
       continue;
     }
     // Blocks [query, query next, map, map next]; two of them may be the same slot.
@@ -156,6 +168,7 @@ DenseSystem linearize(const Window& w, const Terms& terms) {
       }
     }
     sys.cost += p.cost;
+    sys.factor_cost += p.cost;
   }
   std::vector<int> slots;
   for (const LinearTerm* t : terms.linear) {
@@ -204,6 +217,11 @@ SolveReport solve(Window& w, const Terms& terms, const std::vector<char>& variab
   const int m = 6 * static_cast<int>(var_slots.size());
   if (m == 0) return report;
 
+  // Relative cost decrease under which the solve has converged, relative to the pair
+  // factors' cost: the linear terms carry no constant, so the total can be negative
+  // (a test against it then never ended a solve).
+  constexpr double kTolerance = 1e-6;
+  const auto scale = [](const DenseSystem& s) { return s.factor_cost > 0.0 ? s.factor_cost : std::abs(s.cost); };
   double lambda = 1e-5;
   std::vector<Pose> trial = w.poses;
   DenseSystem sys = linearize(w, terms);
@@ -239,10 +257,17 @@ SolveReport solve(Window& w, const Terms& terms, const std::vector<char>& variab
             retract(w.poses[static_cast<size_t>(var_slots[i])], delta.segment<6>(6 * static_cast<int>(i)));
       }
       new_cost = total_cost(w, trial, terms);
+      ++report.cost_evaluations;
       if (std::isfinite(new_cost) && new_cost <= sys.cost) {
         accepted = true;
         break;
       }
+      // The model's decrease for this step; more damping only shrinks it. Under the
+      // convergence tolerance even an accepted step would end the solve: the rejection is
+      // rounding at the minimum, so stop here instead of raising lambda to its limit
+      // (that took about ten cost evaluations at the end of every solve).
+      const double predicted = -(g.dot(delta) + 0.5 * delta.dot(A * delta));
+      if (std::isfinite(new_cost) && predicted <= kTolerance * scale(sys)) break;
       lambda *= 10.0;
     }
     report.iterations = it + 1;
@@ -251,7 +276,7 @@ SolveReport solve(Window& w, const Terms& terms, const std::vector<char>& variab
     w.poses.swap(trial);
     lambda = std::max(lambda / 10.0, 1e-9);
     report.final_cost = new_cost;
-    if (decrease <= 1e-6 * sys.cost || delta.lpNorm<Eigen::Infinity>() < 1e-9) break;
+    if (decrease <= kTolerance * scale(sys) || delta.lpNorm<Eigen::Infinity>() < 1e-9) break;
     sys = linearize(w, terms);
   }
   for (auto& p : w.poses) p = normalized(p);

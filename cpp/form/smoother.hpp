@@ -33,6 +33,9 @@ struct SweepLink {
   std::array<double, 3> dt{};           // stamps of next, prev, next2 minus this one [s]
   const Features* raw = nullptr;        // keypoints as measured
   const FeatureTimes* times = nullptr;  // their offsets from the sweep start [s]
+  // The curve the window's `features` of this slot were deskewed along, if any: an
+  // evaluation at poses giving the same curve uses them instead of deskewing again.
+  const SweepCurve* features_curve = nullptr;
 };
 
 // The poses the solver works on. `ids` is sorted; slot i holds scan ids[i].
@@ -43,8 +46,11 @@ struct Window {
   std::vector<SweepLink> links;  // empty (every sweep fixed) or one per slot
   // Scratch for the linked sweeps' keypoints deskewed at the poses being evaluated (one
   // per slot, reused by every linearize() and total_cost() on this window, so one window
-  // is solved by one caller at a time).
+  // is solved by one caller at a time), and the curve each was deskewed along: after an
+  // accepted step the linearization sees the poses the step's cost was evaluated at.
   mutable std::vector<Features> deskewed;
+  mutable std::vector<SweepCurve> deskewed_curve;
+  mutable std::vector<char> deskewed_valid;
   int slot(int scan_id) const;   // -1 when the scan is not in the window
   int size() const { return static_cast<int>(ids.size()); }
   int next(int slot) const { return links.empty() ? -1 : links[static_cast<size_t>(slot)].next; }
@@ -65,12 +71,14 @@ struct DenseSystem {
   Eigen::MatrixXd H;
   Eigen::VectorXd g;
   double cost = 0.0;
+  double factor_cost = 0.0;  // the pair factors' part (>= 0; the linear terms' can be negative)
 };
 DenseSystem linearize(const Window& window, const Terms& terms);
 double total_cost(const Window& window, const std::vector<Pose>& poses, const Terms& terms);
 
 struct SolveReport {
   int iterations = 0;
+  int cost_evaluations = 0;  // trial steps evaluated (accepted or rejected)
   double initial_cost = 0.0;
   double final_cost = 0.0;
 };

@@ -15,6 +15,14 @@ double curve_weight(const SweepCurve& c, int node, double tau) {
   return w;
 }
 
+bool same_curve(const SweepCurve& a, const SweepCurve& b) {
+  if (a.nodes != b.nodes) return false;
+  for (size_t j = 0; j < static_cast<size_t>(a.nodes); ++j) {
+    if (a.t[j] != b.t[j] || a.xi[j] != b.xi[j]) return false;
+  }
+  return true;
+}
+
 Vector6d curve_at(const SweepCurve& c, double tau) {
   Vector6d xi = Vector6d::Zero();
   for (int j = 1; j < c.nodes; ++j) xi += curve_weight(c, j, tau) * c.xi[static_cast<size_t>(j)];

@@ -17,6 +17,8 @@ struct SweepCurve {
   std::array<double, 4> t{};  // node times relative to the sweep start [s]
   std::array<Vector6d, 4> xi{Vector6d::Zero(), Vector6d::Zero(), Vector6d::Zero(), Vector6d::Zero()};
 };
+// Exactly the same curve (the deskew along it is then the same, bit for bit).
+bool same_curve(const SweepCurve& a, const SweepCurve& b);
 
 // Lagrange basis weight of `node` at time tau.
 double curve_weight(const SweepCurve& c, int node, double tau);

@@ -97,6 +97,37 @@ TEST(Smoother, LevenbergMarquardtConvergesOnPerturbedWindow) {
   }
 }
 
+// A marginal prior or the semi-linearized cache has no constant, so the total cost can be
+// negative at the solution; convergence is judged against the factors' cost, and a step
+// rejected at the minimum ends the solve instead of raising the damping to its limit.
+TEST(Smoother, ConvergesWhenTheLinearTermsMakeTheCostNegative) {
+  Synthetic s(4, 7);
+  std::mt19937 rng(8);
+  std::normal_distribution<double> noise(0, 0.01);
+  for (size_t i = 1; i < s.features.size(); ++i) {
+    for (auto& p : s.features[i].planar_points) p += Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
+    for (auto& p : s.features[i].point_points) p += Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
+  }
+  LinearTerm pull;  // cost 0.5 e^T H e + b^T e on pose 1: minimum -0.5 b^T H^-1 b = -300
+  pull.scans = {1};
+  pull.lin = {s.truth[1]};
+  pull.H = 1e4 * Eigen::MatrixXd::Identity(6, 6);
+  pull.b = Eigen::VectorXd::Constant(6, -1e3);
+  Window w = s.window({0, 1, 2, 3}, perturbed(s.truth, 9, 0.02, 0.2));
+  Terms terms;
+  terms.weight = 100;
+  terms.point_weight = 100;
+  for (const auto& f : s.factors) terms.factors.push_back(&f);
+  terms.linear.push_back(&s.first_prior);
+  terms.linear.push_back(&pull);
+  const SolveReport r = solve(w, terms, std::vector<char>(4, 1), 100);
+  EXPECT_LT(r.final_cost, 0.0);
+  EXPECT_LE(r.iterations, 8);
+  EXPECT_LE(r.cost_evaluations, r.iterations + 2);
+  // The pull moved pose 1 by about H^-1 b = 0.1 per component, against the matches.
+  EXPECT_GT(local(s.truth[1], w.poses[1]).norm(), 0.01);
+}
+
 TEST(Smoother, FixedPosesStayFixed) {
   const Synthetic s(3, 4);
   const std::vector<Pose> start = perturbed(s.truth, 5, 0.02, 0.2);
