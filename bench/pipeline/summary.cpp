@@ -104,6 +104,8 @@ Metrics summarize(const RunRecord& run, const io::Trajectory& gt, double input_m
   m.emplace_back("late_fraction", mean_of(st, [](const ScanStats& s) { return s.late ? 1.0 : 0.0; }));
   m.emplace_back("icp_budget_stop_fraction", mean_of(st, [](const ScanStats& s) { return s.icp_budget_stop ? 1.0 : 0.0; }));
   m.emplace_back("lm_budget_cap_fraction", mean_of(st, [](const ScanStats& s) { return s.lm_budget_cap ? 1.0 : 0.0; }));
+  m.emplace_back("keyscan_budget_cap_fraction",
+                 mean_of(st, [](const ScanStats& s) { return s.keyscan_budget_cap > 0 ? 1.0 : 0.0; }));
   m.emplace_back("feature_fraction", mean_of(st, [](const ScanStats& s) { return s.feature_fraction; }));
   m.emplace_back("rss_peak_mib", run.rss_peak_mib);
   m.emplace_back("rss_delta_mib", run.peak_reset ? run.rss_peak_mib - run.rss_before_mib : kNaN);

@@ -31,7 +31,7 @@ void Estimator::Impl::manage_window(int k) {
                                      [](const WindowScan& s, int v) { return s.id < v; });
     return it == scans.end() ? 0 : static_cast<int>(it->features.size());
   };
-  const std::vector<int> leave = keyscans.step(k, match_count, keypoints);
+  const std::vector<int> leave = keyscans.step(k, match_count, keypoints, caps.max_keyscans);
   if (leave.empty()) return;
   const auto is_leaving = [&](int id) { return std::binary_search(leave.begin(), leave.end(), id); };
 
@@ -119,6 +119,7 @@ Pose Estimator::Impl::register_scan(const Scan& scan, double stamp) {
   stats.stamp = stamp;
   stats.window_size = static_cast<int>(scans.size());
   stats.keyscans = static_cast<int>(keyscans.keyscans().size());
+  stats.keyscan_budget_cap = caps.max_keyscans;
   stats.map_points = static_cast<int>(planar_map.size() + point_map.size());
   stats.ms_total = ms_since(t_start);
   if (budget_on()) {
@@ -126,7 +127,7 @@ Pose Estimator::Impl::register_scan(const Scan& scan, double stamp) {
     // The first scan has no ICP loop, hence no time after it to learn from.
     const double tail = k == 0 ? 0.0 : stats.ms_total - icp_end_ms;
     const double extra_icp = k == 0 ? 0.0 : icp_end_ms - icp_floor_ms;
-    budget = update_time_budget(budget_params, budget, stats.ms_total, tail, extra_icp);
+    budget = update_time_budget(budget_params, budget, stats.ms_total, tail, extra_icp, stats.keyscans);
   }
   return current;
 }

@@ -50,6 +50,7 @@ struct ScanStats {
   double feature_fraction = 1.0;  // share of planar_feats_per_sector this scan used
   bool icp_budget_stop = false;   // the ICP loop stopped at the budget's deadline
   bool lm_budget_cap = false;     // the full solve was limited to one LM iteration
+  int keyscan_budget_cap = 0;     // keyscans the window could keep this scan (0: no cap)
   bool late = false;              // ms_total exceeded the budget
   double ms_covariance = 0;  // part of ms_total; 0 unless Config::compute_covariance
   // Config::estimate_scan_velocity: this scan's velocity was estimated (the gate was open).

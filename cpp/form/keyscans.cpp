@@ -18,7 +18,8 @@ int KeyscanManager::connections_from_recent(int scan, const MatchCount& matches)
   return total;
 }
 
-std::vector<int> KeyscanManager::step(int scan, const MatchCount& matches, const KeypointCount& keypoints) {
+std::vector<int> KeyscanManager::step(int scan, const MatchCount& matches, const KeypointCount& keypoints,
+                                      int max_keyscans) {
   std::vector<int> out;
   if (keyscans_.empty() && recent_.empty()) {
     keyscans_.push_back({scan, 0});  // the first scan anchors the map
@@ -46,7 +47,8 @@ std::vector<int> KeyscanManager::step(int scan, const MatchCount& matches, const
     else kept.push_back(k);
   }
   keyscans_.swap(kept);
-  while (static_cast<int>(keyscans_.size()) > max_keyscans_) {
+  const int cap = max_keyscans > 0 ? std::min(max_keyscans, max_keyscans_) : max_keyscans_;
+  while (static_cast<int>(keyscans_.size()) > cap) {
     out.push_back(keyscans_.front().scan);
     keyscans_.erase(keyscans_.begin());
   }

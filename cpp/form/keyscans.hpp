@@ -18,7 +18,8 @@ class KeyscanManager {
   using KeypointCount = std::function<int(int scan)>;
 
   // Adds the newest scan and returns the scans to marginalize, in increasing id order.
-  std::vector<int> step(int scan, const MatchCount& matches, const KeypointCount& keypoints);
+  // `max_keyscans` > 0 lowers N_key for this step (the time budget's last lever).
+  std::vector<int> step(int scan, const MatchCount& matches, const KeypointCount& keypoints, int max_keyscans = 0);
 
   const std::deque<int>& recent() const { return recent_; }
   std::vector<int> keyscans() const;

@@ -22,7 +22,7 @@ double steered_time_ms(const TimeBudgetParams& p, const TimeBudgetState& s) {
 }
 
 TimeBudgetState update_time_budget(const TimeBudgetParams& p, const TimeBudgetState& state, double scan_ms,
-                                   double tail_ms, double extra_icp_ms) {
+                                   double tail_ms, double extra_icp_ms, int keyscans) {
   TimeBudgetState s = state;
   if (!(p.budget_ms > 0) || !std::isfinite(scan_ms)) return s;
   tail_ms = std::isfinite(tail_ms) ? std::max(0.0, tail_ms) : 0.0;
@@ -48,10 +48,22 @@ TimeBudgetState update_time_budget(const TimeBudgetParams& p, const TimeBudgetSt
   // its level from one side, and the band between grow_below and 1 keeps it there.
   const double goal = p.target * p.budget_ms;
   const double q = steered_time_ms(p, s);
-  // Last lever, same band: one LM iteration in the full solve, set when even the fewest
+  // Third lever, same band: one LM iteration in the full solve, set when even the fewest
   // features are late, released (before the features grow) once well under budget.
   if (!s.lm_capped && s.fraction <= p.min_fraction && q > p.budget_ms) {
     s.lm_capped = true;
+    return s;
+  }
+  // Last lever: what is left grows with the window (every factor is relinearized in the
+  // full solve, a car's window grows to 30 scans), so while still late one keyscan fewer
+  // per scan, down to min_keyscans; released first. Keyscans are added one scan at a time
+  // at most, so without the cap the window grows back at its own pace.
+  if (s.lm_capped && q > p.budget_ms && keyscans > p.min_keyscans) {
+    s.keyscan_cap = std::max(p.min_keyscans, (s.keyscan_cap > 0 ? std::min(s.keyscan_cap, keyscans) : keyscans) - 1);
+    return s;
+  }
+  if (s.keyscan_cap > 0 && q < p.grow_below * p.budget_ms) {
+    s.keyscan_cap = 0;
     return s;
   }
   if (s.lm_capped && q < p.grow_below * p.budget_ms) {
@@ -86,6 +98,7 @@ BudgetCaps budget_caps(const TimeBudgetParams& p, const TimeBudgetState& s) {
   caps.min_icp_iterations = std::max(1, p.min_icp_iterations);
   caps.max_stop_step = p.max_stop_step;
   caps.max_full_lm_iterations = s.lm_capped ? 1 : 0;
+  caps.max_keyscans = s.keyscan_cap;
   return caps;
 }
 

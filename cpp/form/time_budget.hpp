@@ -2,7 +2,8 @@
 // Real-time budget (beyond the paper): when scans take longer than `time_budget_ms`, the
 // next scans use fewer planar features per sector, and the ICP loop stops once the next
 // iteration would not fit in the budget; still late with the fewest features, the full
-// solve is cut to one Levenberg-Marquardt iteration. A slow computer then loses accuracy
+// solve is cut to one Levenberg-Marquardt iteration, and still late then, the window keeps
+// fewer keyscans (the oldest are marginalized). A slow computer then loses accuracy
 // gradually instead of falling behind the sensor. Recovery runs in the reverse order.
 // What is steered is a high quantile of the scan time, the running mean plus `spread`
 // running standard deviations, not the mean: steering the mean leaves about half of the
@@ -35,6 +36,8 @@ struct TimeBudgetParams {
   // does not repair (measured: the start of a car drive, predicted from rest, ended 0.8 m
   // off at scan 1 and RTE_1 rose 17x; 1 cm is 2x-10x a converging scan's second step).
   double max_stop_step = 0.01;
+  // The last lever never caps the keyscans below this many (the map's anchor).
+  int min_keyscans = 3;
 };
 
 struct TimeBudgetState {
@@ -47,6 +50,7 @@ struct TimeBudgetState {
   double tail_var_ms2 = 0.0;  // its running variance [ms^2]
   int scans = 0;          // scans measured
   bool lm_capped = false; // full solve limited to one LM iteration (late at min_fraction)
+  int keyscan_cap = 0;    // keyscans the window may keep (late with the LM cap); 0 = no cap
 };
 
 // What the next scan may use.
@@ -57,6 +61,7 @@ struct BudgetCaps {
   int min_icp_iterations = 1;
   double max_stop_step = std::numeric_limits<double>::infinity();
   int max_full_lm_iterations = 0;  // 0 = Config::max_lm_iterations
+  int max_keyscans = 0;            // 0 = Config::max_num_keyscans
 };
 
 // One step of the controller: the state after a scan that took `scan_ms` in total, of
@@ -64,9 +69,10 @@ struct BudgetCaps {
 // min_icp_iterations. With spread > 0 the features are sized by the scan time without
 // those (the deadline, not the features, bounds them: counting them would let ICP use up
 // every saving of fewer features, and the features would never grow back); spread 0
-// steers the whole scan time, as the earlier controller did.
+// steers the whole scan time, as the earlier controller did. `keyscans` is the window's
+// number of keyscans after the scan (-1: unknown, the keyscan lever is not used).
 TimeBudgetState update_time_budget(const TimeBudgetParams& params, const TimeBudgetState& state, double scan_ms,
-                                   double tail_ms, double extra_icp_ms = 0.0);
+                                   double tail_ms, double extra_icp_ms = 0.0, int keyscans = -1);
 
 // The steered scan time: mean_ms + spread * sqrt(var_ms2).
 double steered_time_ms(const TimeBudgetParams& params, const TimeBudgetState& state);

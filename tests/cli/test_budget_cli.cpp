@@ -1,6 +1,7 @@
 // `form run --budget-ms`: a negative budget is a clear error; a budget no machine meets
 // runs to the end and stats.csv records what the budget did.
 #include "cli/cli_fixture.hpp"
+#include "form/time_budget.hpp"
 
 namespace {
 
@@ -24,7 +25,7 @@ TEST(BudgetCli, TinyBudgetRunsAndIsRecorded) {
   std::istringstream stats(slurp(dir / "out" / "stats.csv"));
   std::string header, row, last;
   std::getline(stats, header);
-  EXPECT_NE(header.find(",ms_normals,feature_fraction,icp_budget_stop,late,lm_budget_cap"), std::string::npos) << header;
+  EXPECT_NE(header.find(",ms_normals,feature_fraction,icp_budget_stop,late,lm_budget_cap,"), std::string::npos) << header;
   while (std::getline(stats, row)) last = row;
   const auto column = [](const std::string& line, const std::string& name_line, const std::string& name) {
     std::vector<std::string> names, values;
@@ -38,6 +39,8 @@ TEST(BudgetCli, TinyBudgetRunsAndIsRecorded) {
   // The last scan ran at the smallest feature fraction (0.2), late.
   EXPECT_EQ(column(last, header, "feature_fraction"), "0.200") << last;
   EXPECT_EQ(column(last, header, "late"), "1") << last;
+  const std::string cap = column(last, header, "keyscan_budget_cap");
+  EXPECT_TRUE(cap == "0" || cap == std::to_string(form::TimeBudgetParams{}.min_keyscans)) << last;
 }
 
 }  // namespace

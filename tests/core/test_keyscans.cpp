@@ -98,5 +98,31 @@ TEST(Keyscans, CapOnKeyscansDropsOldest) {
   }
 }
 
+// The time budget's last lever lowers N_key for a step: the oldest keyscans leave at once,
+// and without it the count grows back one keyscan per step at most.
+TEST(Keyscans, StepCapLowersTheKeyscansForThatStep) {
+  Config c;
+  c.max_num_recent_scans = 1;
+  c.max_num_keyscans = 10;
+  c.max_steps_unused_keyscan = 100;
+  KeyscanManager k(c);
+  Counts counts;
+  auto kp = [](int) { return 1; };
+  k.step(0, std::cref(counts), kp);
+  for (int s = 1; s < 7; ++s) {
+    counts.m[{s, s - 1}] = 5;
+    k.step(s, std::cref(counts), kp);
+  }
+  ASSERT_EQ(k.keyscans(), (std::vector<int>{0, 1, 2, 3, 4, 5}));
+  counts.m[{7, 6}] = 5;
+  EXPECT_EQ(k.step(7, std::cref(counts), kp, 3), (std::vector<int>{0, 1, 2, 3}));
+  EXPECT_EQ(k.keyscans(), (std::vector<int>{4, 5, 6}));
+  counts.m[{8, 7}] = 5;
+  EXPECT_TRUE(k.step(8, std::cref(counts), kp).empty());
+  EXPECT_EQ(k.keyscans(), (std::vector<int>{4, 5, 6, 7}));
+  counts.m[{9, 8}] = 5;
+  EXPECT_EQ(k.step(9, std::cref(counts), kp, 20), std::vector<int>{});  // above N_key: N_key holds
+}
+
 }  // namespace
 }  // namespace form

@@ -113,6 +113,45 @@ TEST(TimeBudget, RecoversToFullWhenUnderBudget) {
   EXPECT_EQ(budget_caps(p, s).max_full_lm_iterations, 0);
 }
 
+// The window's keyscans are the last lever: capped one fewer per late scan once the LM
+// cap is on, never below min_keyscans, released first when the time is well under budget.
+TEST(TimeBudget, KeyscanCapIsTheLastLeverAndReleasedFirst) {
+  const TimeBudgetParams p = params_with(20.0);
+  TimeBudgetState s;
+  int keyscans = 12;
+  std::vector<int> caps;
+  for (int i = 0; i < 40; ++i) {
+    const bool was_lm_capped = s.lm_capped;
+    s = update_time_budget(p, s, 80.0, 5.0, 0.0, keyscans);
+    if (s.keyscan_cap > 0) {
+      EXPECT_TRUE(was_lm_capped) << "keyscans capped before the LM cap, scan " << i;
+      EXPECT_DOUBLE_EQ(s.fraction, p.min_fraction);
+      keyscans = std::min(keyscans, s.keyscan_cap);  // the window follows the cap
+      caps.push_back(s.keyscan_cap);
+    }
+  }
+  ASSERT_FALSE(caps.empty());
+  EXPECT_EQ(caps.front(), 11);
+  for (size_t i = 1; i < caps.size(); ++i) EXPECT_EQ(caps[i], std::max(p.min_keyscans, caps[i - 1] - 1));
+  EXPECT_EQ(s.keyscan_cap, p.min_keyscans);
+  EXPECT_EQ(budget_caps(p, s).max_keyscans, p.min_keyscans);
+  // Unknown keyscans (the default argument): the lever is not used.
+  TimeBudgetState u;
+  for (int i = 0; i < 40; ++i) u = update_time_budget(p, u, 80.0, 5.0);
+  EXPECT_TRUE(u.lm_capped);
+  EXPECT_EQ(u.keyscan_cap, 0);
+  // Fast again: the keyscan cap goes first, then the LM cap, then the features grow.
+  s = update_time_budget(p, s, 2.0, 1.0, 0.0, keyscans);
+  for (int i = 0; i < 10 && s.keyscan_cap > 0; ++i) {
+    EXPECT_TRUE(s.lm_capped);
+    s = update_time_budget(p, s, 2.0, 1.0, 0.0, keyscans);
+  }
+  EXPECT_EQ(s.keyscan_cap, 0);
+  EXPECT_TRUE(s.lm_capped);
+  EXPECT_DOUBLE_EQ(s.fraction, p.min_fraction);
+  EXPECT_EQ(budget_caps(p, s).max_keyscans, 0);
+}
+
 TEST(TimeBudget, HandComputedQuantileStep) {
   TimeBudgetParams p = params_with(10.0);  // smoothing 0.3, spread 1.5, spread_smoothing 0.1
   TimeBudgetState s;
@@ -307,8 +346,10 @@ double rms_error(const StreetRun& r) {
 
 TEST(TimeBudget, EstimatorDegradesGracefullyUnderATinyBudget) {
   constexpr int kScans = 20;
-  const StreetRun full = run_street(Config(), kScans);
-  Config tight;
+  Config base;
+  base.max_num_recent_scans = 3;  // keyscans from the fifth scan on, to see the last lever
+  const StreetRun full = run_street(base, kScans);
+  Config tight = base;
   tight.time_budget_ms = 0.01;  // no machine registers a scan this fast
   const StreetRun cut = run_street(tight, kScans);
 
@@ -324,6 +365,11 @@ TEST(TimeBudget, EstimatorDegradesGracefullyUnderATinyBudget) {
   EXPECT_GT(stopped, 0);
   EXPECT_TRUE(cut.stats.back().lm_budget_cap);
   EXPECT_EQ(cut.stats.back().full_lm_iterations, 1);
+  // ... and the window keeps the fewest keyscans (the full run keeps more).
+  EXPECT_EQ(cut.stats.back().keyscan_budget_cap, p.min_keyscans);
+  EXPECT_LE(cut.stats.back().keyscans, p.min_keyscans);
+  EXPECT_GT(full.stats.back().keyscans, p.min_keyscans);
+  EXPECT_LT(cut.stats.back().window_size, full.stats.back().window_size);
   const int full_planar = full.stats.back().planar_features;
   const int cut_planar = cut.stats.back().planar_features;
   EXPECT_LT(cut_planar, 0.6 * full_planar) << full_planar << " -> " << cut_planar;
@@ -332,10 +378,11 @@ TEST(TimeBudget, EstimatorDegradesGracefullyUnderATinyBudget) {
     EXPECT_EQ(s.feature_fraction, 1.0);
     EXPECT_FALSE(s.icp_budget_stop);
     EXPECT_FALSE(s.lm_budget_cap);
+    EXPECT_EQ(s.keyscan_budget_cap, 0);
   }
 
-  // Still tracking: measured 2.4 mm full (3754 planar) and 4.0 mm with the budget (1736 planar),
-  // 20 scans over 11 m.
+  // Still tracking: measured 1.0 mm full (3754 planar, 16 keyscans at the end) and 2.1 mm with
+  // the budget (1736 planar, 3 keyscans), 20 scans over 11 m.
   const double e_full = rms_error(full), e_cut = rms_error(cut);
   std::printf("street 20 scans: full %.4f m (%d planar), tiny budget %.4f m (%d planar)\n", e_full, full_planar,
               e_cut, cut_planar);
