@@ -85,6 +85,12 @@ SensorGrid read_sensor_grid(const std::string& path) {
       int v = 0;
       if (!(ss >> v) || v <= 0 || v > 65536) throw bad(key + " must be a positive integer");
       (key == "rows" ? grid.rows : grid.cols) = v;
+    } else if (key == "distortion") {
+      std::istringstream ss(value);
+      std::string v;
+      ss >> v;
+      if (v != "true" && v != "false") throw bad("distortion must be true or false");
+      grid.distortion = v == "true";
     } else if (key == "elevation_deg") {
       const size_t open = value.find('['), close = value.find(']');
       if (open == std::string::npos || close == std::string::npos || close < open) throw bad("elevation_deg must be a [list] on one line");
@@ -114,6 +120,7 @@ std::function<RawCloud(const std::string&)> kitti_bin_reader(const KittiLayout& 
     cloud.rows = grid.rows;
     cloud.cols = grid.cols;
     cloud.beam_elevation = grid.elevation_rad;
+    cloud.instantaneous = !grid.distortion;
     return cloud;
   };
 }

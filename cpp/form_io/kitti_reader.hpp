@@ -32,13 +32,17 @@ struct KittiLayout {
 };
 KittiLayout find_kitti_layout(const std::string& path);
 
-// The sensor grid of a form_sim.txt: `rows: N`, `cols: N` and `elevation_deg: [e0, e1, ...]`
-// (row 0 first) lines; other keys are ignored. Throws form::Error naming the file and line when
-// these are malformed or disagree (elevation count != rows).
+// The sensor grid of a form_sim.txt: `rows: N`, `cols: N`, `elevation_deg: [e0, e1, ...]`
+// (row 0 first) and `distortion: true|false` lines; other keys are ignored. Throws form::Error
+// naming the file and line when these are malformed or disagree (elevation count != rows).
 struct SensorGrid {
   int rows = 0;
   int cols = 0;
   std::vector<double> elevation_rad;  // per row
+  // false: every point was taken from the pose at the sweep start (`form simulate
+  // --no-distortion`), so every point's time is 0; times from the azimuth would make the
+  // pipeline distort the sweep it deskews.
+  bool distortion = true;
 };
 SensorGrid read_sensor_grid(const std::string& path);
 

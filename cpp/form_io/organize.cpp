@@ -344,6 +344,7 @@ form::Scan organize(const RawCloud& cloud, const OrganizeOptions& options) {
     if (r2 >= best[cell]) continue;
     best[cell] = r2;
     points[cell] = cloud.xyz[i];
+    if (cloud.instantaneous) continue;  // times stay 0
     times[cell] = cloud.time.empty() ? static_cast<float>(spin.relative(azimuth(cloud.xyz[i])) / kTwoPi * period)
                                      : static_cast<float>(cloud.time[i]);
   }

@@ -20,6 +20,9 @@ struct RawCloud {
   // each point then goes to the row of the nearest beam, so even a scanline without any return
   // keeps its row.
   std::vector<double> beam_elevation;
+  // Every point was taken at the sweep start (a simulated sweep without motion distortion):
+  // the grid still comes from the azimuth, but every time is 0.
+  bool instantaneous = false;
   double stamp = 0.0;                // sweep start [s]
   std::string origin;                // file (and message/packet) this came from, for error messages
 };

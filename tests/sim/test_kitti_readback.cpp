@@ -22,10 +22,11 @@ struct Written {
 };
 
 // The sensor grid part of the form_sim.txt that `form simulate` writes.
-void write_sensor_grid(const fsys::path& file, const form::sim::SensorModel& m) {
+void write_sensor_grid(const fsys::path& file, const form::sim::SensorModel& m, bool distortion) {
   std::ofstream out(file);
   out.precision(17);
   out << "# form simulate: options and sensor grid of this sequence (YAML)\nrows: " << m.rows << "\ncols: " << m.cols
+      << "\ndistortion: " << (distortion ? "true" : "false")
       << "\nspin: counter-clockwise  # azimuth grows with the column\nelevation_deg: [";
   for (size_t r = 0; r < m.elevation_deg.size(); ++r) out << (r ? ", " : "") << m.elevation_deg[r];
   out << "]\n";
@@ -46,7 +47,7 @@ Written write_sequence(const std::string& name, const form::sim::SimOptions& o, 
     writer.write(s.scan, s.stamp, s.pose);
     w.scans.push_back(std::move(s));
   }
-  if (sensor_grid) write_sensor_grid(w.dir / "form_sim.txt", sim.sensor());
+  if (sensor_grid) write_sensor_grid(w.dir / "form_sim.txt", sim.sensor(), o.distortion);
   return w;
 }
 
@@ -116,6 +117,18 @@ TEST(KittiReadback, SensorGridFromFormSimTxt) {
     const Written w = write_sequence(std::string(sensor) + "_grid", options("urban", sensor, 2), true);
     expect_read_back(w, std::string(sensor) + " urban, form_sim.txt");
   }
+}
+
+// `form simulate --no-distortion` fires every column from the sweep start: the points read
+// back with time 0 (the simulator's), not with times from their azimuth.
+TEST(KittiReadback, NoDistortionSequenceReadsBackWithZeroTimes) {
+  form::sim::SimOptions o = options("urban", "hdl64", 4);
+  o.distortion = false;
+  const Written w = write_sequence("hdl64_nodistortion", o, true);
+  for (const auto& s : w.scans) {
+    for (float t : s.scan.times) ASSERT_EQ(t, 0.0f) << "fixture: the simulator's times are no longer 0";
+  }
+  expect_read_back(w, "hdl64 urban, no distortion");
 }
 
 TEST(KittiReadback, EmptyScanlineKeepsItsRowWithTheBeamTable) {
