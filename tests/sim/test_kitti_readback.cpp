@@ -150,12 +150,14 @@ TEST(KittiReadback, EmptyScanlineKeepsItsRowWithTheBeamTable) {
 
 TEST(KittiReadback, MalformedSensorGridNamesTheFile) {
   const Written w = write_sequence("bad_grid", options("urban", "vlp16", 1), false);
-  std::ofstream(w.dir / "form_sim.txt") << "rows: 16\nelevation_deg: [1, 2, 3]\n";
-  try {
-    form::io::open_source(w.dir.string(), {});
-    FAIL() << "expected form::Error";
-  } catch (const std::exception& e) {
-    EXPECT_NE(std::string(e.what()).find("form_sim.txt"), std::string::npos) << e.what();
+  for (const char* text : {"rows: 16\nelevation_deg: [1, 2, 3]\n", "rows: 16\ndistortion: maybe\n"}) {
+    std::ofstream(w.dir / "form_sim.txt") << text;
+    try {
+      form::io::open_source(w.dir.string(), {});
+      FAIL() << "expected form::Error for " << text;
+    } catch (const std::exception& e) {
+      EXPECT_NE(std::string(e.what()).find("form_sim.txt"), std::string::npos) << e.what();
+    }
   }
 }
 
