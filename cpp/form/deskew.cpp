@@ -2,12 +2,30 @@
 
 #include <tbb/parallel_for.h>
 
+#include <array>
+
 namespace form {
 
 Vector6d velocity_between(const Pose& a, double ta, const Pose& b, double tb) {
   const double dt = tb - ta;
   if (!(dt > 1e-9)) return Vector6d::Zero();
   return local(a, b) / dt;
+}
+
+Vector6d velocity_through(const Pose& prev, double t_prev, const Pose& own, double t_own, const Pose& next,
+                          double t_next) {
+  const std::array<double, 3> t = {t_prev - t_own, 0.0, t_next - t_own};
+  const std::array<Vector6d, 3> x = {local(own, prev), Vector6d::Zero(), local(own, next)};
+  const double tm = (t[0] + t[1] + t[2]) / 3.0;
+  const Vector6d xm = (x[0] + x[1] + x[2]) / 3.0;
+  double stt = 0.0;
+  Vector6d stx = Vector6d::Zero();
+  for (size_t i = 0; i < 3; ++i) {
+    stt += (t[i] - tm) * (t[i] - tm);
+    stx += (t[i] - tm) * (x[i] - xm);
+  }
+  if (!(stt > 1e-18)) return Vector6d::Zero();
+  return stx / stt;
 }
 
 FeatureTimes feature_times(const Scan& scan, const Features& f) {

@@ -15,6 +15,14 @@ namespace form {
 // Body-frame velocity [rad/s; m/s] that carries pose a (at ta) to pose b (at tb).
 Vector6d velocity_between(const Pose& a, double ta, const Pose& b, double tb);
 
+// Body-frame velocity of `own` from the poses before and after it: the least-squares slope
+// of the three poses in the tangent space of `own` (for evenly spaced stamps the central
+// difference). Exact at constant velocity, and for evenly spaced stamps the velocity at
+// `own`'s time at constant acceleration; over twice the baseline of the chord to `next`, its
+// noise from the poses' errors is half the chord's.
+Vector6d velocity_through(const Pose& prev, double t_prev, const Pose& own, double t_own, const Pose& next,
+                          double t_next);
+
 // Sensor motion from the sweep start to tau seconds later, at constant velocity.
 inline Pose motion_at(const Vector6d& velocity, double tau) { return retract(Pose::Identity(), tau * velocity); }
 

@@ -222,9 +222,11 @@ struct Estimator::Impl {
 
   // Repairs the deskew of the two newest window scans (unless their velocity was
   // estimated with their pose, estimate_scan_velocity) with the velocity from their
-  // smoothed poses: towards the next scan's pose when it is in the window, else from the
-  // previous one's. Older scans keep theirs: re-deskewing the whole window every scan
-  // lets poses and points chase each other and drift (measured; see the README).
+  // smoothed poses: through the previous and the next scan's poses when both are in the
+  // window (velocity_through: half the noise of the chord to the next pose; measured on
+  // cars RTE_1 16-36 % lower, README), else towards the next one, else from the previous
+  // one. Older scans keep theirs: re-deskewing the whole window every scan lets poses and
+  // points chase each other and drift (measured; see the README).
   void redeskew_window() {
     constexpr size_t kRepaired = 2;
     for (size_t i = scans.size() > kRepaired ? scans.size() - kRepaired : 0; i < scans.size(); ++i) {
@@ -238,9 +240,13 @@ struct Estimator::Impl {
         if (forward) check_velocity(s, scans[i + 1]);
         continue;
       }
-      if (forward) {
+      const bool backward = i > 0 && scans[i - 1].id == s.id - 1;
+      if (forward && backward) {
+        s.velocity = velocity_through(scans[i - 1].pose, scans[i - 1].stamp, s.pose, s.stamp, scans[i + 1].pose,
+                                      scans[i + 1].stamp);
+      } else if (forward) {
         s.velocity = velocity_between(s.pose, s.stamp, scans[i + 1].pose, scans[i + 1].stamp);
-      } else if (i > 0 && scans[i - 1].id == s.id - 1) {
+      } else if (backward) {
         s.velocity = velocity_between(scans[i - 1].pose, scans[i - 1].stamp, s.pose, s.stamp);
       }
       deskew(s.raw, s.times, s.velocity, s.features);

@@ -48,6 +48,35 @@ TEST(Deskew, VelocityBetweenPosesRoundTrips) {
   EXPECT_TRUE(velocity_between(a, 2.0, b, 2.0).isZero());  // no time step: no motion
 }
 
+// The slope through the previous, own and next poses: exact at constant velocity (even or
+// uneven stamps), and at constant acceleration with even stamps the velocity at own's time,
+// where the chord to the next pose gives the mean over the next sweep.
+TEST(Deskew, VelocityThroughThreePoses) {
+  Vector6d v;
+  v << 0.2, -0.1, 0.6, 8.0, -0.4, 0.1;
+  const Pose own = retract(Pose::Identity(), (Vector6d() << 0.1, 0.0, -0.3, 1.0, 2.0, 0.5).finished());
+  for (const auto& [tp, tn] : {std::pair{-0.1, 0.1}, std::pair{-0.13, 0.09}}) {
+    const Vector6d got = velocity_through(own * motion_at(v, tp), 5.0 + tp, own, 5.0, own * motion_at(v, tn), 5.0 + tn);
+    EXPECT_LT((got - v).norm(), 1e-9) << tp << " " << tn;
+  }
+  // Translation x(t) = v t + a t^2 / 2 along the body axes, no rotation: hand-computed
+  // slope (x(T) - x(-T)) / 2T = v, the chord to the next pose v + a T / 2.
+  const Eigen::Vector3d vt(8.0, 0.5, -0.2), a(2.0, -1.0, 0.5);
+  const double T = 0.1;
+  auto at = [&](double t) {
+    Pose P = own;
+    P.translation() += own.linear() * (vt * t + 0.5 * a * t * t);
+    return P;
+  };
+  const Vector6d got = velocity_through(at(-T), -T, at(0.0), 0.0, at(T), T);
+  EXPECT_LT(got.head<3>().norm(), 1e-12);
+  EXPECT_LT((got.tail<3>() - vt).norm(), 1e-9);
+  const Vector6d chord = velocity_between(at(0.0), 0.0, at(T), T);
+  EXPECT_LT((chord.tail<3>() - (vt + 0.5 * a * T)).norm(), 1e-9);
+  // Coincident stamps: no slope.
+  EXPECT_TRUE(velocity_through(own, 1.0, own, 1.0, own, 1.0).isZero());
+}
+
 TEST(Deskew, FeatureTimesComeFromTheGrid) {
   std::vector<Eigen::Vector3f> pts(6, Eigen::Vector3f(1, 2, 3));
   const Scan scan = make_scan(2, 3, pts, {0.f, 0.01f, 0.02f, 0.03f, 0.04f, 0.05f});
