@@ -201,7 +201,7 @@ struct Estimator::Impl {
       // The solve's last evaluation was usually at these poses: its scratch holds them.
       const SweepCurve c = sweep_curve(w, w.poses, static_cast<int>(i));
       if (!(s.joint && same_curve(c, s.joint_curve))) {
-        if (i < w.deskewed_valid.size() && w.deskewed_valid[i] != 0 && same_curve(c, w.deskewed_curve[i])) {
+        if (w.scratch_holds(i, c)) {
           s.features = w.deskewed[i];
         } else {
           deskew(s.raw, s.times, SweepMotion(c), s.features);

@@ -82,7 +82,7 @@ Sides sweep_sides(const Window& w, const std::vector<Pose>& poses) {
     // evaluation and the next linearization, or between scans.
     if (l.features_curve != nullptr && same_curve(c, *l.features_curve)) continue;
     out.features[s] = &w.deskewed[s];
-    if (w.deskewed_valid[s] != 0 && same_curve(c, w.deskewed_curve[s])) continue;
+    if (w.scratch_holds(s, c)) continue;
     w.deskewed_curve[s] = c;
     w.deskewed_valid[s] = 1;
     todo.push_back(s);

@@ -51,6 +51,10 @@ struct Window {
   mutable std::vector<Features> deskewed;
   mutable std::vector<SweepCurve> deskewed_curve;
   mutable std::vector<char> deskewed_valid;
+  // Whether deskewed[slot] holds the slot's keypoints deskewed along `curve`.
+  bool scratch_holds(size_t slot, const SweepCurve& curve) const {
+    return slot < deskewed_valid.size() && deskewed_valid[slot] != 0 && same_curve(curve, deskewed_curve[slot]);
+  }
   int slot(int scan_id) const;   // -1 when the scan is not in the window
   int size() const { return static_cast<int>(ids.size()); }
   int next(int slot) const { return links.empty() ? -1 : links[static_cast<size_t>(slot)].next; }

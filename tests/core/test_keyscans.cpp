@@ -79,19 +79,30 @@ TEST(Keyscans, UnusedKeyscanMarginalizedAfterNSteps) {
   EXPECT_EQ(out, (std::vector<int>{0, 2}));
 }
 
-TEST(Keyscans, CapOnKeyscansDropsOldest) {
-  Config c;
-  c.max_num_recent_scans = 1;
-  c.max_num_keyscans = 2;
-  c.max_steps_unused_keyscan = 100;
-  KeyscanManager k(c);
+// One recent scan and keyscans never unused: at every step the previous scan qualifies.
+struct Chain {
   Counts counts;
-  auto kp = [](int) { return 1; };
-  k.step(0, std::cref(counts), kp);
+  KeyscanManager k;
+  explicit Chain(int max_keyscans) : k(config(max_keyscans)) { k.step(0, std::cref(counts), keypoints); }
+  std::vector<int> step(int s, int cap = 0) {
+    counts.m[{s, s - 1}] = 5;
+    return k.step(s, std::cref(counts), keypoints, cap);
+  }
+  static Config config(int max_keyscans) {
+    Config c;
+    c.max_num_recent_scans = 1;
+    c.max_num_keyscans = max_keyscans;
+    c.max_steps_unused_keyscan = 100;
+    return c;
+  }
+  static int keypoints(int) { return 1; }
+};
+
+TEST(Keyscans, CapOnKeyscansDropsOldest) {
+  Chain chain(2);
   for (int s = 1; s < 6; ++s) {
-    counts.m[{s, s - 1}] = 5;  // the previous scan qualifies as keyscan each time
-    const std::vector<int> out = k.step(s, std::cref(counts), kp);
-    EXPECT_LE(k.keyscans().size(), 2u);
+    const std::vector<int> out = chain.step(s);
+    EXPECT_LE(chain.k.keyscans().size(), 2u);
     if (s >= 3) {
       EXPECT_EQ(out, std::vector<int>{s - 3});
     }
@@ -101,27 +112,14 @@ TEST(Keyscans, CapOnKeyscansDropsOldest) {
 // The time budget's last lever lowers N_key for a step: the oldest keyscans leave at once,
 // and without it the count grows back one keyscan per step at most.
 TEST(Keyscans, StepCapLowersTheKeyscansForThatStep) {
-  Config c;
-  c.max_num_recent_scans = 1;
-  c.max_num_keyscans = 10;
-  c.max_steps_unused_keyscan = 100;
-  KeyscanManager k(c);
-  Counts counts;
-  auto kp = [](int) { return 1; };
-  k.step(0, std::cref(counts), kp);
-  for (int s = 1; s < 7; ++s) {
-    counts.m[{s, s - 1}] = 5;
-    k.step(s, std::cref(counts), kp);
-  }
-  ASSERT_EQ(k.keyscans(), (std::vector<int>{0, 1, 2, 3, 4, 5}));
-  counts.m[{7, 6}] = 5;
-  EXPECT_EQ(k.step(7, std::cref(counts), kp, 3), (std::vector<int>{0, 1, 2, 3}));
-  EXPECT_EQ(k.keyscans(), (std::vector<int>{4, 5, 6}));
-  counts.m[{8, 7}] = 5;
-  EXPECT_TRUE(k.step(8, std::cref(counts), kp).empty());
-  EXPECT_EQ(k.keyscans(), (std::vector<int>{4, 5, 6, 7}));
-  counts.m[{9, 8}] = 5;
-  EXPECT_EQ(k.step(9, std::cref(counts), kp, 20), std::vector<int>{});  // above N_key: N_key holds
+  Chain chain(10);
+  for (int s = 1; s < 7; ++s) chain.step(s);
+  ASSERT_EQ(chain.k.keyscans(), (std::vector<int>{0, 1, 2, 3, 4, 5}));
+  EXPECT_EQ(chain.step(7, 3), (std::vector<int>{0, 1, 2, 3}));
+  EXPECT_EQ(chain.k.keyscans(), (std::vector<int>{4, 5, 6}));
+  EXPECT_TRUE(chain.step(8).empty());
+  EXPECT_EQ(chain.k.keyscans(), (std::vector<int>{4, 5, 6, 7}));
+  EXPECT_EQ(chain.step(9, 20), std::vector<int>{});  // above N_key: N_key holds
 }
 
 }  // namespace
