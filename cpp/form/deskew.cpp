@@ -2,6 +2,7 @@
 
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
 #include <array>
 
 namespace form {
@@ -35,6 +36,14 @@ FeatureTimes feature_times(const Scan& scan, const Features& f) {
   t.point.reserve(f.point_index.size());
   for (int i : f.planar_index) t.planar.push_back(scan.times[static_cast<size_t>(i)]);
   for (int i : f.point_index) t.point.push_back(scan.times[static_cast<size_t>(i)]);
+  // All features at one time: the sweep was taken at once (or its times are a placeholder);
+  // there is nothing to deskew and no velocity to see in it, so it is treated as rigid.
+  const float first = !t.planar.empty() ? t.planar.front() : !t.point.empty() ? t.point.front() : 0.0f;
+  const auto same = [first](float v) { return v == first; };
+  if (std::all_of(t.planar.begin(), t.planar.end(), same) && std::all_of(t.point.begin(), t.point.end(), same)) {
+    t.planar.clear();
+    t.point.clear();
+  }
   return t;
 }
 

@@ -34,7 +34,7 @@ struct FeatureTimes {
 };
 
 // Times of the features of `scan` (from scan.times at each feature's grid cell); empty
-// when the scan carries no per-point times.
+// when the scan carries no per-point times or all its features share one time.
 FeatureTimes feature_times(const Scan& scan, const Features& features);
 
 // out = raw with every point (and normal) moved to the sweep-start frame.

@@ -263,8 +263,13 @@ struct Estimator::Impl {
     deskew(s.raw, s.times, s.velocity, s.features);
   }
 
-  // Sec. III-C: the map regenerated from the current (smoothed) poses of the window scans.
-  void rebuild_map() {
+  // Sec. III-C: the map regenerated from the current (smoothed) poses of the window scans,
+  // searchable within `radius` (the largest matching distance of the scan to come).
+  void rebuild_map(double radius) {
+    if (planar_map.cell_size() != VoxelMap(radius).cell_size()) {
+      planar_map = VoxelMap(radius);
+      point_map = VoxelMap(radius);
+    }
     auto fill = [&](bool planar, VoxelMap& map) {
       entries.clear();
       for (const WindowScan& s : scans) {
@@ -311,6 +316,7 @@ struct Estimator::Impl {
   ScanMotionPrior scan_motion_prior() const;
   bool velocity_gate_open(const ScanMotionPrior& prior) const;
   void optimize(int k);  // Sec. III-B, window_solve.cpp
+  double match_distance(int k, int iteration) const;
   void update_covariance(const DenseSystem& sys, const Window& w, const std::vector<char>& variable,
                          const std::vector<const LinearTerm*>& priors);
 

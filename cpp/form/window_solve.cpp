@@ -1,7 +1,9 @@
 // Sec. III-B: the ICP loop on the semi-linearized window and the full solve, with the
 // newest pose's prediction prior and (estimate_scan_velocity) its velocity; the
 // covariances of the solution are in window_covariance.cpp.
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <numbers>
 
 #include "form/distortion_covariance.hpp"
@@ -67,6 +69,19 @@ bool Estimator::Impl::velocity_gate_open(const ScanMotionPrior& prior) const {
   return prior.velocity_sigma.head<3>().norm() > config.scan_velocity_gate_deg * std::numbers::pi / 180.0;
 }
 
+// Sec. III-B matches within delta_match (max_dist_matching) throughout. The second scan's
+// pose is predicted from rest, and a sensor that is already moving can be a metre or more
+// from that guess (10 m/s at 10 Hz): matching only within delta_match, its ICP settled on a
+// wrong alignment (measured: urban / pandarxt32 car without distortion, scan 1 at -0.52 m
+// for +1.06 m, RTE_1 of the run 0.159 m against 0.003 with a 1.2 m radius). So that scan's
+// loop starts at kStartMatchFactor x delta_match (3.2 m by default: 32 m/s at 10 Hz) and
+// halves the distance each iteration down to delta_match; it only stops once there.
+double Estimator::Impl::match_distance(int k, int iteration) const {
+  constexpr double kStartMatchFactor = 4.0;
+  if (k != 1) return config.max_dist_matching;
+  return config.max_dist_matching * std::max(1.0, kStartMatchFactor * std::pow(0.5, iteration));
+}
+
 // Sec. III-B: ICP iterations on the semi-linearized window, then the full solve.
 void Estimator::Impl::optimize(int k) {
   const int kslot = static_cast<int>(scans.size()) - 1;
@@ -116,8 +131,9 @@ void Estimator::Impl::optimize(int k) {
   for (int it = 0; it < config.max_num_rematches; ++it) {
     auto t0 = Clock::now();
     const auto t_iteration = t0;
-    match_scan(scans.back().features, w.poses[static_cast<size_t>(kslot)], k, planar_map, point_map,
-               config.max_dist_matching, matches);
+    const double radius = match_distance(k, it);
+    match_scan(scans.back().features, w.poses[static_cast<size_t>(kslot)], k, planar_map, point_map, radius,
+               matches);
     stats.ms_match += ms_since(t0);
     t0 = Clock::now();
     update_robust_scale(w, matches.factors);
@@ -144,8 +160,9 @@ void Estimator::Impl::optimize(int k) {
     stats.ms_semilinear += ms_since(t0);
     stats.icp_iterations = it + 1;
     if (budget_on() && it + 1 == caps.min_icp_iterations) icp_floor_ms = ms_since(scan_start);
-    if (local(start, after).norm() + velocity_step < config.new_pose_threshold) break;
-    if (returns_to(seen, num_seen, after, config.new_pose_threshold)) {
+    const bool final_radius = radius <= config.max_dist_matching;
+    if (final_radius && local(start, after).norm() + velocity_step < config.new_pose_threshold) break;
+    if (final_radius && returns_to(seen, num_seen, after, config.new_pose_threshold)) {
       stats.icp_cycles = 1;
       break;
     }

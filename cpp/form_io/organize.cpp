@@ -163,6 +163,21 @@ std::vector<std::uint8_t> kept_points(const RawCloud& cloud, const OrganizeOptio
   return keep;
 }
 
+// Whether the time field says when the kept points were taken: present, and spanning more
+// than 0.1 ms (a sweep takes 50-200 ms). A field that is constant (drivers that leave it at 0, or
+// copy the message stamp into every point) carries no timing: the azimuth gives better times.
+// Clouds that were deskewed already need `deskew: false`, with or without a time field.
+bool sweep_timed(const RawCloud& cloud, const std::vector<std::uint8_t>& keep) {
+  if (cloud.time.size() != cloud.xyz.size()) return false;
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (size_t i = 0; i < keep.size(); ++i) {
+    if (!keep[i]) continue;
+    lo = std::min(lo, cloud.time[i]);
+    hi = std::max(hi, cloud.time[i]);
+  }
+  return hi - lo > 1e-4;
+}
+
 }  // namespace
 
 size_t count_usable_points(const RawCloud& cloud, const OrganizeOptions& options) {
@@ -207,6 +222,7 @@ form::Scan organize(const RawCloud& cloud, const OrganizeOptions& options) {
   if (options.rows < 0 || options.cols < 0) fail(cloud, "negative rows or cols option");
 
   const std::vector<std::uint8_t> keep = kept_points(cloud, options);
+  const bool timed = !cloud.instantaneous && sweep_timed(cloud, keep);
 
   // ---- rows
   const bool organized_buffer = cloud.ring.empty() && cloud.rows > 0 && cloud.cols > 0 &&
@@ -289,7 +305,7 @@ form::Scan organize(const RawCloud& cloud, const OrganizeOptions& options) {
     if (keep[i] && row[i] >= 0) per_row[static_cast<size_t>(row[i])].push_back(i);
   }
   Spin spin;
-  const bool need_spin = need_azimuth || cloud.time.empty();
+  const bool need_spin = need_azimuth || !timed;
   if (need_spin) {
     spin.direction = spin_direction(cloud.xyz, per_row);
     // The sweep starts at the earliest point when times are known, else where the scanlines
@@ -298,7 +314,7 @@ form::Scan organize(const RawCloud& cloud, const OrganizeOptions& options) {
     for (size_t i = 0; i < n && first == n; ++i) {
       if (keep[i]) first = i;
     }
-    if (!cloud.time.empty()) {
+    if (timed) {
       for (size_t i = 0; i < n; ++i) {
         if (keep[i] && first < n && cloud.time[i] < cloud.time[first]) first = i;
       }
@@ -345,7 +361,7 @@ form::Scan organize(const RawCloud& cloud, const OrganizeOptions& options) {
     best[cell] = r2;
     points[cell] = cloud.xyz[i];
     if (cloud.instantaneous) continue;  // times stay 0
-    times[cell] = cloud.time.empty() ? static_cast<float>(spin.relative(azimuth(cloud.xyz[i])) / kTwoPi * period)
+    times[cell] = !timed ? static_cast<float>(spin.relative(azimuth(cloud.xyz[i])) / kTwoPi * period)
                                      : static_cast<float>(cloud.time[i]);
   }
   try {

@@ -87,6 +87,9 @@ TEST(Deskew, FeatureTimesComeFromTheGrid) {
   EXPECT_EQ(t.planar, (std::vector<float>{0.04f, 0.01f}));
   EXPECT_EQ(t.point, (std::vector<float>{0.05f}));
   EXPECT_TRUE(feature_times(make_scan(2, 3, pts), f).empty());
+  // One time for every feature (a sweep taken at once): nothing to deskew, treated as rigid.
+  EXPECT_TRUE(feature_times(make_scan(2, 3, pts, std::vector<float>(6, 0.f)), f).empty());
+  EXPECT_TRUE(feature_times(make_scan(2, 3, pts, {0.f, 0.03f, 0.f, 0.f, 0.03f, 0.03f}), f).empty());
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 // point back in its (row, col) cell.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -287,6 +288,30 @@ TEST(Organize, TimesFromFieldOrFromAzimuth) {
   for (size_t i = 0; i < cloud.time.size(); ++i) cloud.time[i] = 1e-4 * static_cast<double>(i);
   scan = form::io::organize(cloud, options);
   EXPECT_NEAR(scan.times[static_cast<size_t>(scan.index(1, 7))], 1e-4 * 107, 1e-7);
+}
+
+// A time field that never changes (a driver that leaves it at 0, or writes the message stamp
+// into every point) says nothing about when the points were taken: the times come from the
+// azimuth, as without the field. A simulated sweep without distortion keeps its zeros.
+TEST(Organize, ConstantTimeFieldFallsBackToAzimuth) {
+  Synthetic s;
+  s.rows = 2;
+  s.cols = 100;
+  s.start = 1.0;
+  RawCloud cloud = make_cloud(s, row_major(s), true);
+  form::io::OrganizeOptions options;
+  options.rate_hz = 10.0;
+  const form::Scan from_azimuth = form::io::organize(cloud, options);
+  for (const double value : {0.0, 0.25}) {
+    cloud.time.assign(cloud.xyz.size(), value);
+    const form::Scan scan = form::io::organize(cloud, options);
+    ASSERT_EQ(scan.times.size(), from_azimuth.times.size());
+    EXPECT_EQ(scan.times, from_azimuth.times) << "constant time " << value;
+    EXPECT_NEAR(scan.times[static_cast<size_t>(scan.index(1, 50))], 0.05, 1e-6);
+  }
+  cloud.instantaneous = true;
+  const form::Scan rigid = form::io::organize(cloud, options);
+  EXPECT_TRUE(std::all_of(rigid.times.begin(), rigid.times.end(), [](float t) { return t == 0.0f; }));
 }
 
 TEST(Organize, CollisionKeepsClosestPoint) {

@@ -56,5 +56,25 @@ TEST(OdometryOnSimulation, UndistortedDriveIsAccurate) {
   EXPECT_LT(e.smoothed.rte[1].trans_rmse_m, 0.25);
 }
 
+// A recording that starts at speed: the second scan is about 1.06 m from where the pose is
+// predicted (from rest). With matches only within delta_match its ICP settled 0.52 m behind
+// the first pose; the start's wider matching distance finds the step (measured 3 mm off).
+TEST(OdometryOnSimulation, StartAtSpeedFindsTheFirstStep) {
+  sim::SimOptions o;
+  o.sensor = "pandarxt32";
+  o.duration = 10.0;  // the scene follows the path's length: two scans of the measured drive
+  o.distortion = false;
+  const sim::Simulator s(o);
+  Config c;
+  c.num_threads = 1;
+  Estimator est(c);
+  const sim::SimScan first = s.scan(0), second = s.scan(1);
+  const Pose p0 = est.register_scan(first.scan, first.stamp);
+  const Pose p1 = est.register_scan(second.scan, second.stamp);
+  const Pose truth = first.pose.inverse() * second.pose;
+  ASSERT_GT(truth.translation().norm(), 0.9);  // the premise: a metre in one sweep
+  EXPECT_LT(((p0.inverse() * p1).translation() - truth.translation()).norm(), 0.05);
+}
+
 }  // namespace
 }  // namespace form

@@ -61,7 +61,7 @@ TEST(ScanVelocityOnSimulation, HandheldWalkIsMoreAccurate) {
   const GateRun r = on_and_off(s);
   std::printf("campus/os1-64/handheld 4 s, scan-to-scan error: previous velocity %.4f m, estimated %.4f m (%.0f%% of scans)\n",
               r.e_off, r.e_on, 100 * r.share);
-  EXPECT_LT(r.e_on, 0.7 * r.e_off);  // measured 0.0047 (0.0092 without joint_deskew) against 0.0136 m
+  EXPECT_LT(r.e_on, 0.7 * r.e_off);  // measured 0.0038 (0.0076 without joint_deskew) against 0.0079 m
   EXPECT_GT(r.share, 0.9);           // all but the first two scans
 }
 
@@ -106,6 +106,25 @@ TEST(JointDeskewOnSimulation, CarWithTheGateShutIsUnchanged) {
   const sim::Simulator s(sim::sim_case("urban", "hdl64", "car", 3.0));
   const auto [e_on, e_off] = joint_on_off(s);
   EXPECT_EQ(e_on, e_off);
+}
+
+// A sweep taken at once (every point time 0) has nothing to deskew and no velocity to see:
+// with every deskew option on, a walk without distortion gives the trajectory of deskew off
+// bit for bit, and no scan's velocity is estimated (before, the gate opened on the walk's
+// motion and the joint solve ran on rigid sweeps: corridor walks 12 % apart, 0.73x the Hz).
+TEST(JointDeskewOnSimulation, SweepsWithoutDistortionAreRigid) {
+  sim::SimOptions o = sim::sim_case("campus", "vlp16", "handheld", 3.0);
+  o.distortion = false;
+  const sim::Simulator s(o);
+  Config on;
+  on.num_threads = 1;
+  Config off = on;
+  off.deskew = false;
+  double share = 1.0;
+  const double e_on = step_error(on, s, &share);
+  EXPECT_EQ(e_on, step_error(off, s));
+  EXPECT_EQ(share, 0.0);
+  EXPECT_LT(e_on, 0.05);  // and it tracks
 }
 
 }  // namespace
