@@ -36,6 +36,8 @@ void validate(const Config& c) {
           "must be >= 0 (0 = off)");
   require((c.prediction_sigma > 0) == (c.prediction_sigma_deg > 0), "prediction_sigma",
           "and prediction_sigma_deg must both be > 0 or both 0");
+  require(std::isfinite(c.velocity_prior_scale) && c.velocity_prior_scale >= 0, "velocity_prior_scale",
+          "must be >= 0 (0 = off)");
   const int kernel = static_cast<int>(c.robust_kernel);
   require(kernel >= static_cast<int>(RobustKernel::None) && kernel <= static_cast<int>(RobustKernel::GemanMcClure),
           "robust_kernel", "must be one of none, huber, cauchy, geman_mcclure");

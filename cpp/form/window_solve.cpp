@@ -9,6 +9,7 @@
 #include "form/distortion_covariance.hpp"
 #include "form/estimator_impl.hpp"
 #include "form/scan_motion.hpp"
+#include "form/velocity_prior.hpp"
 
 namespace form {
 namespace {
@@ -184,6 +185,15 @@ void Estimator::Impl::optimize(int k) {
   all.robust = robust;  // the scale from the newest matches, for every factor
   for (const PairFactor& f : matches.factors) all.factors.push_back(&f);
   if (!prediction.empty()) all.linear.push_back(&prediction);
+  std::vector<LinearTerm> smoothness;
+  if (config.velocity_prior_scale > 0 && !config.disable_smoothing) {
+    std::vector<DistortionScan> history;
+    for (int s = 0; s < w.size(); ++s) {
+      history.push_back({w.ids[static_cast<size_t>(s)], scans[static_cast<size_t>(s)].stamp, w.poses[static_cast<size_t>(s)]});
+    }
+    smoothness = window_velocity_prior(history, config.velocity_prior_scale);
+    for (const LinearTerm& t : smoothness) all.linear.push_back(&t);
+  }
   const int lm_cap = caps.max_full_lm_iterations > 0 ? std::min(caps.max_full_lm_iterations, config.max_lm_iterations)
                                                     : config.max_lm_iterations;
   stats.lm_budget_cap = lm_cap < config.max_lm_iterations;
@@ -192,7 +202,20 @@ void Estimator::Impl::optimize(int k) {
       solve(w, all, variable, lm_cap, config.compute_covariance ? &last : nullptr).iterations;
   store(w);
   stats.ms_full += ms_since(t0);
-  if (config.compute_covariance) update_covariance(last, w, variable, all.linear);
+  if (config.compute_covariance) {
+    // The velocity prior steers the estimate but its sigma is a rule of thumb, not a noise
+    // model: the covariances keep the information of the matches and the other priors.
+    const std::vector<const LinearTerm*> priors(all.linear.begin(), all.linear.end() - static_cast<long>(smoothness.size()));
+    for (const LinearTerm& t : smoothness) {
+      for (size_t i = 0; i < t.scans.size(); ++i) {
+        for (size_t j = 0; j < t.scans.size(); ++j) {
+          last.H.block<6, 6>(6 * w.slot(t.scans[i]), 6 * w.slot(t.scans[j])) -=
+              t.H.block<6, 6>(6 * static_cast<int>(i), 6 * static_cast<int>(j));
+        }
+      }
+    }
+    update_covariance(last, w, variable, priors);
+  }
 }
 
 }  // namespace form

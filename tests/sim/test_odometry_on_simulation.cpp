@@ -56,6 +56,22 @@ TEST(OdometryOnSimulation, UndistortedDriveIsAccurate) {
   EXPECT_LT(e.smoothed.rte[1].trans_rmse_m, 0.25);
 }
 
+// velocity_prior_scale (opt-in): the soft constant-velocity prior between consecutive window
+// poses removes most of a car's scan-to-scan jitter (measured on this 6 s drive: smoothed
+// RTE_1 0.0107 -> 0.0063 m, RTE_30 0.055 -> 0.036 m).
+TEST(OdometryOnSimulation, VelocityPriorSmoothsTheCarsSteps) {
+  sim::SimOptions o;
+  o.sensor = "vlp16";
+  o.duration = 6.0;
+  Config off;
+  off.num_threads = 1;
+  Config on = off;
+  on.velocity_prior_scale = 2.0;
+  const Errors a = run(o, off), b = run(o, on);
+  EXPECT_LT(b.smoothed.rte[0].trans_rmse_m, 0.75 * a.smoothed.rte[0].trans_rmse_m);
+  EXPECT_LT(b.smoothed.rte[1].trans_rmse_m, a.smoothed.rte[1].trans_rmse_m);
+}
+
 // A recording that starts at speed: the second scan is about 1.06 m from where the pose is
 // predicted (from rest). With matches only within delta_match its ICP settled 0.52 m behind
 // the first pose; the start's wider matching distance finds the step (measured 3 mm off).
