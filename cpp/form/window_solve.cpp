@@ -132,7 +132,8 @@ void Estimator::Impl::optimize(int k) {
   for (int it = 0; it < config.max_num_rematches; ++it) {
     auto t0 = Clock::now();
     const auto t_iteration = t0;
-    const double radius = match_distance(k, it);
+    // The last iteration the loop may run matches at delta_match, whatever the schedule.
+    const double radius = it + 1 < config.max_num_rematches ? match_distance(k, it) : config.max_dist_matching;
     match_scan(scans.back().features, w.poses[static_cast<size_t>(kslot)], k, planar_map, point_map, radius,
                matches);
     stats.ms_match += ms_since(t0);
