@@ -181,6 +181,29 @@ TEST(Covariance, EstimatorCovariancesArePositiveAndGrowWithSigma) {
   }
 }
 
+// velocity_prior_scale steers the estimate only: its sigma is a rule of thumb, so the
+// covariances keep the information of the matches and the other priors. Twice the sigmas then
+// still give about 4x the scan-to-scan covariance (counting the prior, whose sigma does not
+// scale, gave 2.2x, measured).
+TEST(Covariance, VelocityPriorIsNotCountedInTheCovariance) {
+  Config c;
+  c.compute_covariance = true;
+  c.calibrated_covariance = false;
+  c.num_threads = 1;
+  c.velocity_prior_scale = 2.0;
+  const StreetRun a = run_street(c, 12);
+  Config loose = c;
+  loose.feature_sigma = 2 * c.feature_sigma;
+  loose.point_sigma = 2 * c.point_sigma;
+  const StreetRun b = run_street(loose, 12);
+  for (size_t k = 3; k < a.causal.size(); ++k) {
+    EXPECT_TRUE(is_spd(a.causal[k])) << k;
+    const double ratio = b.relative[k - 1].trace() / a.relative[k - 1].trace();
+    EXPECT_GT(ratio, 3.5) << k;
+    EXPECT_LT(ratio, 4.5) << k;
+  }
+}
+
 TEST(Covariance, OffByDefaultAndFilterModeIsConditional) {
   const test::StreetScene scene(3);
   const test::Sensor sensor;
