@@ -266,7 +266,7 @@ struct Estimator::Impl {
   // Sec. III-C: the map regenerated from the current (smoothed) poses of the window scans,
   // searchable within `radius` (the largest matching distance of the scan to come).
   void rebuild_map(double radius) {
-    if (planar_map.cell_size() != VoxelMap(radius).cell_size()) {
+    if (planar_map.max_distance() != radius) {
       planar_map = VoxelMap(radius);
       point_map = VoxelMap(radius);
     }
@@ -310,6 +310,12 @@ struct Estimator::Impl {
   std::vector<DistortionScan> motion_history(size_t n) const {
     std::vector<DistortionScan> out;
     for (size_t i = 0; i < n && i < scans.size(); ++i) out.push_back({scans[i].id, scans[i].stamp, scans[i].pose});
+    return out;
+  }
+  // The same for every window scan, at the poses being solved (slot i = scans[i]).
+  std::vector<DistortionScan> motion_history(const std::vector<Pose>& poses) const {
+    std::vector<DistortionScan> out = motion_history(poses.size());
+    for (size_t i = 0; i < out.size(); ++i) out[i].pose = poses[i];
     return out;
   }
   LinearTerm prediction_prior(int k, const Pose& predicted) const;

@@ -188,6 +188,16 @@ DenseSystem linearize(const Window& w, const Terms& terms) {
   return sys;
 }
 
+void remove_information(const Window& w, const LinearTerm& t, Eigen::MatrixXd& H) {
+  for (size_t i = 0; i < t.scans.size(); ++i) {
+    const int si = w.slot(t.scans[i]);
+    for (size_t j = 0; j < t.scans.size() && si >= 0; ++j) {
+      const int sj = w.slot(t.scans[j]);
+      if (sj >= 0) H.block<6, 6>(6 * si, 6 * sj) -= t.H.block<6, 6>(6 * static_cast<int>(i), 6 * static_cast<int>(j));
+    }
+  }
+}
+
 double total_cost(const Window& w, const std::vector<Pose>& poses, const Terms& terms) {
   const std::vector<Chunk> chunks = make_chunks(w, terms);
   const Sides sides = sweep_sides(w, poses);

@@ -70,6 +70,10 @@ struct Terms {
   RobustLoss robust;          // kernel on the pair factors (not on the linear terms)
 };
 
+// H -= the information of `t` at the window's slots (blocks of scans outside the window are
+// skipped): the match information without a prior, or a solve's H without a term.
+void remove_information(const Window& w, const LinearTerm& t, Eigen::MatrixXd& H);
+
 // Gauss-Newton normal equations over all window slots (6 per slot, slot order).
 struct DenseSystem {
   Eigen::MatrixXd H;

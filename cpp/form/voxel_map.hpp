@@ -38,6 +38,7 @@ class VoxelMap {
   const std::vector<MapEntry>& entries() const { return entries_; }
   size_t size() const { return entries_.size(); }
   double cell_size() const { return cell_size_; }
+  double max_distance() const { return 2.0 * cell_size_; }  // the radius given at construction
 
  private:
   struct Range {

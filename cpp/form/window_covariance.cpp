@@ -40,15 +40,7 @@ void Estimator::Impl::update_covariance(const DenseSystem& sys, const Window& w,
   } else {
     // F = H minus the priors' (constant) information.
     Eigen::MatrixXd F = sys.H;
-    for (const LinearTerm* t : priors) {
-      for (size_t i = 0; i < t->scans.size(); ++i) {
-        const int si = w.slot(t->scans[i]);
-        for (size_t j = 0; j < t->scans.size() && si >= 0; ++j) {
-          const int sj = w.slot(t->scans[j]);
-          if (sj >= 0) F.block<6, 6>(6 * si, 6 * sj) -= t->H.block<6, 6>(6 * static_cast<int>(i), 6 * static_cast<int>(j));
-        }
-      }
-    }
+    for (const LinearTerm* t : priors) remove_information(w, *t, F);
     // Variance of unit weight: the match information assumes feature_sigma; the robust
     // spread (1.4826 MAD) of the newest scan's whitened planar residuals says how large
     // they are (measured: without it a car drive's NEES is 1.0-1.7, with it 4-6; README).

@@ -76,10 +76,11 @@ bool Estimator::Impl::velocity_gate_open(const ScanMotionPrior& prior) const {
 // wrong alignment (measured: urban / pandarxt32 car without distortion, scan 1 at -0.52 m
 // for +1.06 m, RTE_1 of the run 0.159 m against 0.003 with a 1.2 m radius). So that scan's
 // loop starts at kStartMatchFactor x delta_match (3.2 m by default: 32 m/s at 10 Hz) and
-// halves the distance each iteration down to delta_match; it only stops once there.
+// halves the distance each iteration down to delta_match; it only stops once there, and the
+// last iteration the loop may run is at delta_match whatever the schedule.
 double Estimator::Impl::match_distance(int k, int iteration) const {
   constexpr double kStartMatchFactor = 4.0;
-  if (k != 1) return config.max_dist_matching;
+  if (k != 1 || iteration + 1 >= config.max_num_rematches) return config.max_dist_matching;
   return config.max_dist_matching * std::max(1.0, kStartMatchFactor * std::pow(0.5, iteration));
 }
 
@@ -132,8 +133,7 @@ void Estimator::Impl::optimize(int k) {
   for (int it = 0; it < config.max_num_rematches; ++it) {
     auto t0 = Clock::now();
     const auto t_iteration = t0;
-    // The last iteration the loop may run matches at delta_match, whatever the schedule.
-    const double radius = it + 1 < config.max_num_rematches ? match_distance(k, it) : config.max_dist_matching;
+    const double radius = match_distance(k, it);
     match_scan(scans.back().features, w.poses[static_cast<size_t>(kslot)], k, planar_map, point_map, radius,
                matches);
     stats.ms_match += ms_since(t0);
@@ -188,11 +188,7 @@ void Estimator::Impl::optimize(int k) {
   if (!prediction.empty()) all.linear.push_back(&prediction);
   std::vector<LinearTerm> smoothness;
   if (config.velocity_prior_scale > 0 && !config.disable_smoothing) {
-    std::vector<DistortionScan> history;
-    for (int s = 0; s < w.size(); ++s) {
-      history.push_back({w.ids[static_cast<size_t>(s)], scans[static_cast<size_t>(s)].stamp, w.poses[static_cast<size_t>(s)]});
-    }
-    smoothness = window_velocity_prior(history, config.velocity_prior_scale);
+    smoothness = window_velocity_prior(motion_history(w.poses), config.velocity_prior_scale);
     for (const LinearTerm& t : smoothness) all.linear.push_back(&t);
   }
   const int lm_cap = caps.max_full_lm_iterations > 0 ? std::min(caps.max_full_lm_iterations, config.max_lm_iterations)
@@ -207,14 +203,7 @@ void Estimator::Impl::optimize(int k) {
     // The velocity prior steers the estimate but its sigma is a rule of thumb, not a noise
     // model: the covariances keep the information of the matches and the other priors.
     const std::vector<const LinearTerm*> priors(all.linear.begin(), all.linear.end() - static_cast<long>(smoothness.size()));
-    for (const LinearTerm& t : smoothness) {
-      for (size_t i = 0; i < t.scans.size(); ++i) {
-        for (size_t j = 0; j < t.scans.size(); ++j) {
-          last.H.block<6, 6>(6 * w.slot(t.scans[i]), 6 * w.slot(t.scans[j])) -=
-              t.H.block<6, 6>(6 * static_cast<int>(i), 6 * static_cast<int>(j));
-        }
-      }
-    }
+    for (const LinearTerm& t : smoothness) remove_information(w, t, last.H);
     update_covariance(last, w, variable, priors);
   }
 }

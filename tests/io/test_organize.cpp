@@ -270,17 +270,27 @@ TEST(Organize, OrganizedBufferKeepsGridAndInvalidCells) {
   EXPECT_EQ(scan.at(2, 3), s.point(2, 3));
 }
 
-TEST(Organize, TimesFromFieldOrFromAzimuth) {
+// A 2 x 100 sweep starting at azimuth 1 rad, ring given, organized at 10 Hz: column c is
+// c/100 of the turn after the start, c/100 * 0.1 s.
+struct TimedSweep {
   Synthetic s;
-  s.rows = 2;
-  s.cols = 100;
-  s.start = 1.0;
-  RawCloud cloud = make_cloud(s, row_major(s), true);
+  RawCloud cloud;
   form::io::OrganizeOptions options;
-  options.rate_hz = 10.0;
+  TimedSweep() {
+    s.rows = 2;
+    s.cols = 100;
+    s.start = 1.0;
+    cloud = make_cloud(s, row_major(s), true);
+    options.rate_hz = 10.0;
+  }
+};
+
+TEST(Organize, TimesFromFieldOrFromAzimuth) {
+  TimedSweep sweep;
+  RawCloud& cloud = sweep.cloud;
+  const form::io::OrganizeOptions& options = sweep.options;
   form::Scan scan = form::io::organize(cloud, options);
   ASSERT_TRUE(scan.has_times());
-  // Column c is c/100 of the turn after the start: c/100 * 0.1 s.
   EXPECT_NEAR(scan.times[static_cast<size_t>(scan.index(0, 0))], 0.0, 1e-6);
   EXPECT_NEAR(scan.times[static_cast<size_t>(scan.index(1, 50))], 0.05, 1e-6);
   EXPECT_NEAR(scan.times[static_cast<size_t>(scan.index(0, 99))], 0.099, 1e-6);
@@ -294,13 +304,9 @@ TEST(Organize, TimesFromFieldOrFromAzimuth) {
 // into every point) says nothing about when the points were taken: the times come from the
 // azimuth, as without the field. A simulated sweep without distortion keeps its zeros.
 TEST(Organize, ConstantTimeFieldFallsBackToAzimuth) {
-  Synthetic s;
-  s.rows = 2;
-  s.cols = 100;
-  s.start = 1.0;
-  RawCloud cloud = make_cloud(s, row_major(s), true);
-  form::io::OrganizeOptions options;
-  options.rate_hz = 10.0;
+  TimedSweep sweep;
+  RawCloud& cloud = sweep.cloud;
+  const form::io::OrganizeOptions& options = sweep.options;
   const form::Scan from_azimuth = form::io::organize(cloud, options);
   for (const double value : {0.0, 0.25}) {
     cloud.time.assign(cloud.xyz.size(), value);
