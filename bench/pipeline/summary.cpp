@@ -103,6 +103,7 @@ Metrics summarize(const RunRecord& run, const io::Trajectory& gt, double input_m
   // Real-time budget (all 0 when it is off): shares of the scans.
   m.emplace_back("late_fraction", mean_of(st, [](const ScanStats& s) { return s.late ? 1.0 : 0.0; }));
   m.emplace_back("icp_budget_stop_fraction", mean_of(st, [](const ScanStats& s) { return s.icp_budget_stop ? 1.0 : 0.0; }));
+  m.emplace_back("lm_budget_stop_fraction", mean_of(st, [](const ScanStats& s) { return s.lm_budget_stop ? 1.0 : 0.0; }));
   m.emplace_back("lm_budget_cap_fraction", mean_of(st, [](const ScanStats& s) { return s.lm_budget_cap ? 1.0 : 0.0; }));
   m.emplace_back("keyscan_budget_cap_fraction",
                  mean_of(st, [](const ScanStats& s) { return s.keyscan_budget_cap > 0 ? 1.0 : 0.0; }));

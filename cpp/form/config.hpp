@@ -116,7 +116,8 @@ struct Config {
   // --- Execution ---
   int num_threads = 0;  // 0 = all cores
   // Real-time budget per scan [ms] (beyond the paper; 0 = off). Scans over it make the
-  // next ones use fewer planar features and stop ICP early (form/time_budget.hpp).
+  // next ones use fewer planar features; ICP and the full solve stop at deadlines within
+  // the scan (form/time_budget.hpp).
   // Results then depend on the machine's speed and load: not deterministic.
   double time_budget_ms = 0.0;
   // The budget steers a high quantile of the scan time, mean + this many running standard

@@ -125,9 +125,15 @@ Pose Estimator::Impl::register_scan(const Scan& scan, double stamp) {
   if (budget_on()) {
     stats.late = stats.ms_total > budget_params.budget_ms;
     // The first scan has no ICP loop, hence no time after it to learn from.
-    const double tail = k == 0 ? 0.0 : stats.ms_total - icp_end_ms;
-    const double extra_icp = k == 0 ? 0.0 : icp_end_ms - icp_floor_ms;
-    budget = update_time_budget(budget_params, budget, stats.ms_total, tail, extra_icp, stats.keyscans);
+    ScanTimes times;
+    times.total_ms = stats.ms_total;
+    times.tail_ms = k == 0 ? 0.0 : stats.ms_total - icp_end_ms;
+    // ICP past the deadline (held there while far from converged) is time the scan
+    // needed, not time the deadline bounds: it counts in the steered time.
+    times.extra_icp_ms = k == 0 ? 0.0 : std::max(0.0, std::min(icp_end_ms, caps.icp_deadline_ms) - icp_floor_ms);
+    times.keyscans = stats.keyscans;
+    times.post_ms = k == 0 ? 0.0 : stats.ms_total - solve_end_ms;
+    budget = update_time_budget(budget_params, budget, times);
   }
   return current;
 }

@@ -80,6 +80,7 @@ struct Estimator::Impl {
   Clock::time_point scan_start;
   double icp_end_ms = 0.0;           // elapsed time in the scan when the ICP loop ended
   double icp_floor_ms = 0.0;         // ... when it had run caps.min_icp_iterations (or ended)
+  double solve_end_ms = 0.0;         // ... when the full solve ended
   RobustLoss robust;                         // kernel and the scales of the last solve
   std::vector<double> robust_planar, robust_point;  // scratch for the automatic scale
   AnchoredCovariance cov;  // of the last full solve's window (compute_covariance)
@@ -106,10 +107,14 @@ struct Estimator::Impl {
   }
 
   // Budget: no ICP iteration starts that would end past the deadline (judged by the
-  // last iteration's time), once the minimum number has run.
-  bool icp_out_of_time(int done, double last_iteration_ms, double last_step) const {
-    if (!budget_on() || done < caps.min_icp_iterations || last_step > caps.max_stop_step) return false;
-    return ms_since(scan_start) + last_iteration_ms > caps.icp_deadline_ms;
+  // last iteration's time; form/time_budget.hpp has the rule).
+  bool icp_out_of_time(int done, double last_iteration_ms, double last_step, double step_before) const {
+    return budget_on() && form::icp_out_of_time(caps, done, ms_since(scan_start) + last_iteration_ms, last_step, step_before);
+  }
+
+  // Budget: the full solve's LM loop likewise (it has run one iteration when first asked).
+  bool lm_out_of_time(double last_iteration_ms) const {
+    return budget_on() && ms_since(scan_start) + last_iteration_ms > caps.lm_deadline_ms;
   }
 
   // Robust matching: a fixed scale, or before any measurement the floor of the automatic one.

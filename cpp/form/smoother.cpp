@@ -218,7 +218,7 @@ double total_cost(const Window& w, const std::vector<Pose>& poses, const Terms& 
 }
 
 SolveReport solve(Window& w, const Terms& terms, const std::vector<char>& variable, int max_iterations,
-                  DenseSystem* last) {
+                  DenseSystem* last, const std::function<bool(int)>& stop_after) {
   SolveReport report;
   std::vector<int> var_slots;
   for (int s = 0; s < w.size(); ++s) {
@@ -287,6 +287,10 @@ SolveReport solve(Window& w, const Terms& terms, const std::vector<char>& variab
     lambda = std::max(lambda / 10.0, 1e-9);
     report.final_cost = new_cost;
     if (decrease <= kTolerance * scale(sys) || delta.lpNorm<Eigen::Infinity>() < 1e-9) break;
+    if (stop_after && it + 1 < max_iterations && stop_after(it + 1)) {
+      report.stopped = true;
+      break;
+    }
     sys = linearize(w, terms);
   }
   for (auto& p : w.poses) p = normalized(p);

@@ -4,6 +4,7 @@
 // connected to most others, so a dense solve is both simpler and faster than a sparse one.
 #include <Eigen/Core>
 #include <array>
+#include <functional>
 #include <vector>
 
 #include "form/deskew.hpp"
@@ -89,12 +90,15 @@ struct SolveReport {
   int cost_evaluations = 0;  // trial steps evaluated (accepted or rejected)
   double initial_cost = 0.0;
   double final_cost = 0.0;
+  bool stopped = false;      // ended by stop_after
 };
 
 // Levenberg-Marquardt on the poses of the slots with variable[slot] != 0; the others stay
 // fixed. Updates window.poses in place. `last`, when given, receives the last Gauss-Newton
-// system built: at the final poses, or (after a converged last step) one step before them.
+// system built: at the final poses, or (after a converged or stopped last step) one step
+// before them. `stop_after`, when given, is asked after each accepted iteration (with the
+// number done) whether to end the solve there; the time budget's deadline uses it.
 SolveReport solve(Window& window, const Terms& terms, const std::vector<char>& variable, int max_iterations,
-                  DenseSystem* last = nullptr);
+                  DenseSystem* last = nullptr, const std::function<bool(int)>& stop_after = {});
 
 }  // namespace form

@@ -21,24 +21,30 @@ double steered_time_ms(const TimeBudgetParams& p, const TimeBudgetState& s) {
   return s.mean_ms + p.spread * std::sqrt(std::max(0.0, s.var_ms2));
 }
 
-TimeBudgetState update_time_budget(const TimeBudgetParams& p, const TimeBudgetState& state, double scan_ms,
-                                   double tail_ms, double extra_icp_ms, int keyscans) {
+TimeBudgetState update_time_budget(const TimeBudgetParams& p, const TimeBudgetState& state, const ScanTimes& t) {
   TimeBudgetState s = state;
+  double scan_ms = t.total_ms;
   if (!(p.budget_ms > 0) || !std::isfinite(scan_ms)) return s;
-  tail_ms = std::isfinite(tail_ms) ? std::max(0.0, tail_ms) : 0.0;
-  if (p.spread > 0 && std::isfinite(extra_icp_ms)) scan_ms -= std::clamp(extra_icp_ms, 0.0, scan_ms);
+  const auto non_negative = [](double x) { return std::isfinite(x) ? std::max(0.0, x) : 0.0; };
+  const double tail_ms = non_negative(t.tail_ms);
+  const double post_ms = non_negative(t.post_ms);
+  if (p.spread > 0 && std::isfinite(t.extra_icp_ms)) scan_ms -= std::clamp(t.extra_icp_ms, 0.0, scan_ms);
+  const int keyscans = t.keyscans;
   if (s.scans == 0) {
     s.mean_ms = scan_ms;
     s.tail_ms = tail_ms;
+    s.post_ms = post_ms;
   } else {
     // The first scan has no ICP loop and is cheap: its difference to the second says
     // nothing about the spread, so the variances start with the second pair.
     if (s.scans >= 2) {
       s.var_ms2 = updated_variance(s.var_ms2, s.mean_ms, scan_ms, p.spread_smoothing);
       s.tail_var_ms2 = updated_variance(s.tail_var_ms2, s.tail_ms, tail_ms, p.spread_smoothing);
+      s.post_var_ms2 = updated_variance(s.post_var_ms2, s.post_ms, post_ms, p.spread_smoothing);
     }
     s.mean_ms += p.smoothing * (scan_ms - s.mean_ms);
     s.tail_ms += p.smoothing * (tail_ms - s.tail_ms);
+    s.post_ms += p.smoothing * (post_ms - s.post_ms);
   }
   ++s.scans;
 
@@ -95,11 +101,19 @@ BudgetCaps budget_caps(const TimeBudgetParams& p, const TimeBudgetState& s) {
   caps.feature_fraction = s.fraction;
   // The time after ICP gets the same margin as the scan: its mean plus spread deviations.
   caps.icp_deadline_ms = p.budget_ms - s.tail_ms - p.spread * std::sqrt(std::max(0.0, s.tail_var_ms2));
+  caps.lm_deadline_ms = p.budget_ms - s.post_ms - p.spread * std::sqrt(std::max(0.0, s.post_var_ms2));
   caps.min_icp_iterations = std::max(1, p.min_icp_iterations);
   caps.max_stop_step = p.max_stop_step;
+  caps.budget_ms = p.budget_ms;
   caps.max_full_lm_iterations = s.lm_capped ? 1 : 0;
   caps.max_keyscans = s.keyscan_cap;
   return caps;
+}
+
+bool icp_out_of_time(const BudgetCaps& caps, int done, double end_ms, double last_step, double step_before) {
+  if (done < caps.min_icp_iterations) return false;
+  if (last_step <= caps.max_stop_step) return end_ms > caps.icp_deadline_ms;
+  return end_ms > caps.budget_ms && !(last_step < step_before);
 }
 
 int scaled_feature_cap(int cap, double fraction) {

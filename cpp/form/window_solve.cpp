@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 #include "form/distortion_covariance.hpp"
@@ -130,10 +131,16 @@ void Estimator::Impl::optimize(int k) {
   // what it costs without the option; the full solve below moves them.
   std::vector<SweepLink> links = std::move(w.links);
   w.links.clear();
+  // The last iteration's pose step, infinite after a change of the matching radius (a
+  // wider radius moves the pose further: steps compare at one radius).
+  double step_before = std::numeric_limits<double>::infinity();
+  double radius_before = 0.0;
   for (int it = 0; it < config.max_num_rematches; ++it) {
     auto t0 = Clock::now();
     const auto t_iteration = t0;
     const double radius = match_distance(k, it);
+    if (radius != radius_before) step_before = std::numeric_limits<double>::infinity();
+    radius_before = radius;
     match_scan(scans.back().features, w.poses[static_cast<size_t>(kslot)], k, planar_map, point_map, radius,
                matches);
     stats.ms_match += ms_since(t0);
@@ -170,10 +177,12 @@ void Estimator::Impl::optimize(int k) {
     }
     seen[static_cast<size_t>(num_seen % kCycleMemory)] = before;
     ++num_seen;
-    if (it + 1 < config.max_num_rematches && icp_out_of_time(it + 1, ms_since(t_iteration), local(before, after).norm())) {
+    const double step = local(before, after).norm();
+    if (it + 1 < config.max_num_rematches && icp_out_of_time(it + 1, ms_since(t_iteration), step, step_before)) {
       stats.icp_budget_stop = true;
       break;
     }
+    step_before = step;
   }
   icp_end_ms = ms_since(scan_start);
   if (icp_floor_ms < 0) icp_floor_ms = icp_end_ms;
@@ -195,10 +204,19 @@ void Estimator::Impl::optimize(int k) {
                                                     : config.max_lm_iterations;
   stats.lm_budget_cap = lm_cap < config.max_lm_iterations;
   DenseSystem last;
-  stats.full_lm_iterations =
-      solve(w, all, variable, lm_cap, config.compute_covariance ? &last : nullptr).iterations;
+  auto t_lm = Clock::now();
+  const auto out_of_time = [&](int) {
+    const double iteration_ms = ms_since(t_lm);
+    t_lm = Clock::now();
+    return lm_out_of_time(iteration_ms);
+  };
+  const SolveReport full = solve(w, all, variable, lm_cap, config.compute_covariance ? &last : nullptr,
+                                 budget_on() ? std::function<bool(int)>(out_of_time) : std::function<bool(int)>());
+  stats.full_lm_iterations = full.iterations;
+  stats.lm_budget_stop = full.stopped;
   store(w);
   stats.ms_full += ms_since(t0);
+  solve_end_ms = ms_since(scan_start);
   if (config.compute_covariance) {
     // The velocity prior steers the estimate but its sigma is a rule of thumb, not a noise
     // model: the covariances keep the information of the matches and the other priors.

@@ -76,6 +76,7 @@ pyb::dict stats_dict(const ScanStats& s) {
   d["icp_budget_stop"] = s.icp_budget_stop;
   d["late"] = s.late;
   d["lm_budget_cap"] = s.lm_budget_cap;
+  d["lm_budget_stop"] = s.lm_budget_stop;
   d["keyscan_budget_cap"] = s.keyscan_budget_cap;
   d["ms_covariance"] = s.ms_covariance;
   d["velocity_estimated"] = s.velocity_estimated;
@@ -129,6 +130,7 @@ void bind_results(pyb::module_& m) {
       .def_readonly("icp_budget_stop", &ScanStats::icp_budget_stop, "ICP stopped at the time budget's deadline")
       .def_readonly("late", &ScanStats::late, "ms_total exceeded time_budget_ms")
       .def_readonly("lm_budget_cap", &ScanStats::lm_budget_cap, "full solve limited to one LM iteration (time budget)")
+      .def_readonly("lm_budget_stop", &ScanStats::lm_budget_stop, "full solve stopped at the time budget's deadline")
       .def_readonly("keyscan_budget_cap", &ScanStats::keyscan_budget_cap,
                     "keyscans the window could keep (time budget; 0: no cap)")
       .def_readonly("ms_covariance", &ScanStats::ms_covariance)

@@ -128,6 +128,51 @@ TEST(Smoother, ConvergesWhenTheLinearTermsMakeTheCostNegative) {
   EXPECT_GT(local(s.truth[1], w.poses[1]).norm(), 0.01);
 }
 
+// The time budget's deadline ends the solve through stop_after: asked after every
+// accepted iteration with the count done, never after the last allowed one.
+TEST(Smoother, StopAfterEndsTheSolveEarly) {
+  const Synthetic s(5, 1);
+  const std::vector<Pose> start = perturbed(s.truth, 2, 0.05, 0.3);
+  Terms terms;
+  terms.weight = 100;
+  for (const auto& f : s.factors) terms.factors.push_back(&f);
+  terms.linear.push_back(&s.first_prior);
+  const std::vector<char> all(5, 1);
+  Window free_run = s.window({0, 1, 2, 3, 4}, start);
+  const SolveReport full = solve(free_run, terms, all, 50);
+  ASSERT_GE(full.iterations, 3);
+  EXPECT_FALSE(full.stopped);
+
+  std::vector<int> asked;
+  Window w = s.window({0, 1, 2, 3, 4}, start);
+  const SolveReport two = solve(w, terms, all, 50, nullptr, [&](int done) {
+    asked.push_back(done);
+    return done == 2;
+  });
+  EXPECT_TRUE(two.stopped);
+  EXPECT_EQ(two.iterations, 2);
+  EXPECT_EQ(asked, (std::vector<int>{1, 2}));
+  EXPECT_GT(two.final_cost, full.final_cost);  // stopped short of the minimum
+  EXPECT_LT(two.final_cost, two.initial_cost);
+
+  // Never stopping is the plain solve; a cap of 2 iterations is not asked after the 2nd.
+  asked.clear();
+  Window same = s.window({0, 1, 2, 3, 4}, start);
+  const SolveReport never = solve(same, terms, all, 50, nullptr, [&](int done) {
+    asked.push_back(done);
+    return false;
+  });
+  EXPECT_EQ(never.iterations, full.iterations);
+  EXPECT_DOUBLE_EQ(never.final_cost, full.final_cost);
+  asked.clear();
+  Window capped = s.window({0, 1, 2, 3, 4}, start);
+  solve(capped, terms, all, 2, nullptr, [&](int done) {
+    asked.push_back(done);
+    return false;
+  });
+  EXPECT_EQ(asked, (std::vector<int>{1}));
+}
+
 TEST(Smoother, FixedPosesStayFixed) {
   const Synthetic s(3, 4);
   const std::vector<Pose> start = perturbed(s.truth, 5, 0.02, 0.2);

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <random>
 
 #include "form/error.hpp"
@@ -27,7 +28,7 @@ TimeBudgetParams params_with(double budget_ms) {
 TEST(TimeBudget, OffGivesNoCaps) {
   const TimeBudgetParams p;  // budget 0
   TimeBudgetState s;
-  for (int i = 0; i < 5; ++i) s = update_time_budget(p, s, 1000.0, 100.0);
+  for (int i = 0; i < 5; ++i) s = update_time_budget(p, s, {1000.0, 100.0});
   EXPECT_EQ(s.fraction, 1.0);
   EXPECT_EQ(s.scans, 0);
   const BudgetCaps caps = budget_caps(p, s);
@@ -41,7 +42,7 @@ TEST(TimeBudget, OverBudgetShrinksMonotoneToTheLowerBound) {
   double prev = 1.0;
   for (int i = 0; i < 50; ++i) {
     // Even the smallest fraction costs 30 ms: the controller must stop at min_fraction.
-    s = update_time_budget(p, s, affine_cost(s.fraction, 30.0, 20.0), 2.0);
+    s = update_time_budget(p, s, {affine_cost(s.fraction, 30.0, 20.0), 2.0});
     EXPECT_LE(s.fraction, prev) << "scan " << i;
     EXPECT_GE(s.fraction, p.min_fraction);
     prev = s.fraction;
@@ -51,7 +52,7 @@ TEST(TimeBudget, OverBudgetShrinksMonotoneToTheLowerBound) {
   EXPECT_TRUE(s.lm_capped);
   EXPECT_EQ(budget_caps(p, s).max_full_lm_iterations, 1);
   // A step halves at most.
-  TimeBudgetState one = update_time_budget(p, TimeBudgetState{}, 1000.0, 0.0);
+  TimeBudgetState one = update_time_budget(p, TimeBudgetState{}, {1000.0, 0.0});
   EXPECT_DOUBLE_EQ(one.fraction, p.max_shrink);
 }
 
@@ -60,7 +61,7 @@ TEST(TimeBudget, SettlesUnderBudgetWithoutOscillating) {
   TimeBudgetState s;
   std::vector<double> fractions;
   for (int i = 0; i < 200; ++i) {
-    s = update_time_budget(p, s, affine_cost(s.fraction, 5.0, 45.0), 3.0);
+    s = update_time_budget(p, s, {affine_cost(s.fraction, 5.0, 45.0), 3.0});
     fractions.push_back(s.fraction);
   }
   // Settled inside the band [grow_below, 1] x budget and never moved back up.
@@ -83,7 +84,7 @@ TEST(TimeBudget, NoisySteadyLoadChangesDirectionRarely) {
   int reversals = 0, last_sign = 0;
   for (int i = 0; i < 500; ++i) {
     const double before = s.fraction;
-    s = update_time_budget(p, s, affine_cost(s.fraction, 5.0, 45.0) * noise(rng), 3.0);
+    s = update_time_budget(p, s, {affine_cost(s.fraction, 5.0, 45.0) * noise(rng), 3.0});
     const int sign = s.fraction > before ? 1 : s.fraction < before ? -1 : 0;
     if (sign != 0 && last_sign != 0 && sign != last_sign) ++reversals;
     if (sign != 0) last_sign = sign;
@@ -95,13 +96,13 @@ TEST(TimeBudget, NoisySteadyLoadChangesDirectionRarely) {
 TEST(TimeBudget, RecoversToFullWhenUnderBudget) {
   const TimeBudgetParams p = params_with(20.0);
   TimeBudgetState s;
-  for (int i = 0; i < 30; ++i) s = update_time_budget(p, s, 80.0, 5.0);  // a slow spell
+  for (int i = 0; i < 30; ++i) s = update_time_budget(p, s, {80.0, 5.0});  // a slow spell
   ASSERT_DOUBLE_EQ(s.fraction, p.min_fraction);
   ASSERT_TRUE(s.lm_capped);
   double prev = s.fraction;
   for (int i = 0; i < 60; ++i) {
     const bool was_capped = s.lm_capped;
-    s = update_time_budget(p, s, affine_cost(s.fraction, 2.0, 10.0), 1.0);  // fast again
+    s = update_time_budget(p, s, {affine_cost(s.fraction, 2.0, 10.0), 1.0});  // fast again
     EXPECT_GE(s.fraction, prev);
     if (s.fraction > prev) {
       EXPECT_FALSE(was_capped) << "features grew before the LM cap was released";
@@ -122,7 +123,7 @@ TEST(TimeBudget, KeyscanCapIsTheLastLeverAndReleasedFirst) {
   std::vector<int> caps;
   for (int i = 0; i < 40; ++i) {
     const bool was_lm_capped = s.lm_capped;
-    s = update_time_budget(p, s, 80.0, 5.0, 0.0, keyscans);
+    s = update_time_budget(p, s, {80.0, 5.0, 0.0, keyscans});
     if (s.keyscan_cap > 0) {
       EXPECT_TRUE(was_lm_capped) << "keyscans capped before the LM cap, scan " << i;
       EXPECT_DOUBLE_EQ(s.fraction, p.min_fraction);
@@ -137,14 +138,14 @@ TEST(TimeBudget, KeyscanCapIsTheLastLeverAndReleasedFirst) {
   EXPECT_EQ(budget_caps(p, s).max_keyscans, p.min_keyscans);
   // Unknown keyscans (the default argument): the lever is not used.
   TimeBudgetState u;
-  for (int i = 0; i < 40; ++i) u = update_time_budget(p, u, 80.0, 5.0);
+  for (int i = 0; i < 40; ++i) u = update_time_budget(p, u, {80.0, 5.0});
   EXPECT_TRUE(u.lm_capped);
   EXPECT_EQ(u.keyscan_cap, 0);
   // Fast again: the keyscan cap goes first, then the LM cap, then the features grow.
-  s = update_time_budget(p, s, 2.0, 1.0, 0.0, keyscans);
+  s = update_time_budget(p, s, {2.0, 1.0, 0.0, keyscans});
   for (int i = 0; i < 10 && s.keyscan_cap > 0; ++i) {
     EXPECT_TRUE(s.lm_capped);
-    s = update_time_budget(p, s, 2.0, 1.0, 0.0, keyscans);
+    s = update_time_budget(p, s, {2.0, 1.0, 0.0, keyscans});
   }
   EXPECT_EQ(s.keyscan_cap, 0);
   EXPECT_TRUE(s.lm_capped);
@@ -155,14 +156,14 @@ TEST(TimeBudget, KeyscanCapIsTheLastLeverAndReleasedFirst) {
 TEST(TimeBudget, HandComputedQuantileStep) {
   TimeBudgetParams p = params_with(10.0);  // smoothing 0.3, spread 1.5, spread_smoothing 0.1
   TimeBudgetState s;
-  s = update_time_budget(p, s, 5.0, 0.0);  // the first scan seeds the means
-  s = update_time_budget(p, s, 8.0, 2.0);  // no variance from the first pair
+  s = update_time_budget(p, s, {5.0, 0.0});  // the first scan seeds the means
+  s = update_time_budget(p, s, {8.0, 2.0});  // no variance from the first pair
   EXPECT_DOUBLE_EQ(s.mean_ms, 5.9);
   EXPECT_DOUBLE_EQ(s.tail_ms, 0.6);
   EXPECT_EQ(s.var_ms2, 0.0);
   EXPECT_EQ(s.fraction, 1.0);
   const TimeBudgetState before = s;
-  s = update_time_budget(p, before, 12.0, 3.0);
+  s = update_time_budget(p, before, {12.0, 3.0});
   // var = 0.1 * 2 (12 - 5.9)^2 = 7.442 (slower than predicted: counts twice, as the upper
   // half of symmetric noise), mean = 5.9 + 0.3 * 6.1 = 7.73, quantile 7.73 + 1.5 sqrt(7.442)
   // = 11.8220 > 10: fraction 9 / 11.8220, mean and spread rescaled.
@@ -177,23 +178,23 @@ TEST(TimeBudget, HandComputedQuantileStep) {
   EXPECT_NEAR(s.tail_var_ms2, 1.152, 1e-12);
   EXPECT_NEAR(budget_caps(p, s).icp_deadline_ms, 10.0 - 1.32 - 1.5 * std::sqrt(1.152), 1e-12);
   // A faster scan than predicted leaves the variance to decay: 0.9 * 7.442 r^2.
-  const TimeBudgetState fast = update_time_budget(p, s, 1.0, 1.32);
+  const TimeBudgetState fast = update_time_budget(p, s, {1.0, 1.32});
   EXPECT_NEAR(fast.var_ms2 * (s.fraction / fast.fraction) * (s.fraction / fast.fraction), 0.9 * 7.442 * r * r, 1e-12);
 
   // The mean alone (spread 0, the earlier controller) sees 7.73 inside the band: no change,
   // and the deadline keeps no margin for the tail's spread.
   p.spread = 0.0;
-  const TimeBudgetState m = update_time_budget(p, before, 12.0, 3.0);
+  const TimeBudgetState m = update_time_budget(p, before, {12.0, 3.0});
   EXPECT_EQ(m.fraction, 1.0);
   EXPECT_DOUBLE_EQ(m.mean_ms, 7.73);
   EXPECT_NEAR(budget_caps(p, m).icp_deadline_ms, 10.0 - 1.32, 1e-12);
 
   // ICP time past the minimum iterations is left out of the steered time (the deadline
   // bounds it), except by the earlier controller (spread 0).
-  const TimeBudgetState m_extra = update_time_budget(p, before, 14.0, 3.0, 2.0);
-  EXPECT_DOUBLE_EQ(m_extra.mean_ms, update_time_budget(p, before, 14.0, 3.0).mean_ms);
+  const TimeBudgetState m_extra = update_time_budget(p, before, {14.0, 3.0, 2.0});
+  EXPECT_DOUBLE_EQ(m_extra.mean_ms, update_time_budget(p, before, {14.0, 3.0}).mean_ms);
   p.spread = 1.5;
-  const TimeBudgetState q_extra = update_time_budget(p, before, 14.0, 3.0, 2.0);
+  const TimeBudgetState q_extra = update_time_budget(p, before, {14.0, 3.0, 2.0});
   EXPECT_DOUBLE_EQ(q_extra.fraction, s.fraction);
   EXPECT_DOUBLE_EQ(q_extra.mean_ms, s.mean_ms);
 }
@@ -239,7 +240,7 @@ ModelRun run_model(const TimeBudgetParams& p, int scans) {
     out.late += m.total_ms > p.budget_ms ? 1 : 0;
     out.fraction += caps.feature_fraction;
     out.iterations += m.iterations;
-    s = update_time_budget(p, s, m.total_ms, m.tail_ms, m.extra_icp_ms);
+    s = update_time_budget(p, s, {m.total_ms, m.tail_ms, m.extra_icp_ms});
   }
   out.late /= scans;
   out.fraction /= scans;
@@ -275,7 +276,7 @@ TEST(TimeBudget, NoisyAffineCostLateInFewScans) {
     for (int i = 0; i < 2000; ++i) {
       const double t = affine_cost(s.fraction, 5.0, 45.0) + noise(rng);
       if (i >= 100) late += t > p.budget_ms ? 1 : 0;
-      s = update_time_budget(p, s, t, 3.0);
+      s = update_time_budget(p, s, {t, 3.0});
     }
     const double share = late / 1900.0;
     // Measured: 9.9 % with the mean, 0.2 % with mean + 1.5 sd (sd estimated: 3 ms).
@@ -287,6 +288,86 @@ TEST(TimeBudget, NoisyAffineCostLateInFewScans) {
       EXPECT_GT(share, 0.05);
     }
   }
+}
+
+TEST(TimeBudget, LmDeadlineKeepsTheMarginOfTheTimeAfterTheSolve) {
+  const TimeBudgetParams p = params_with(10.0);  // smoothing 0.3, spread 1.5, spread_smoothing 0.1
+  TimeBudgetState s;
+  s = update_time_budget(p, s, {5.0, 0.0, 0.0, -1, 0.0});  // the first scan has no solve
+  s = update_time_budget(p, s, {6.0, 2.0, 0.0, -1, 0.5});  // no variance from the first pair
+  EXPECT_DOUBLE_EQ(s.post_ms, 0.15);
+  EXPECT_EQ(s.post_var_ms2, 0.0);
+  s = update_time_budget(p, s, {6.0, 2.0, 0.0, -1, 1.15});
+  // mean 0.15 + 0.3 * 1.0 = 0.45, variance 0.1 * 2 * 1.0^2 = 0.2.
+  EXPECT_NEAR(s.post_ms, 0.45, 1e-12);
+  EXPECT_NEAR(s.post_var_ms2, 0.2, 1e-12);
+  EXPECT_NEAR(budget_caps(p, s).lm_deadline_ms, 10.0 - 0.45 - 1.5 * std::sqrt(0.2), 1e-12);
+  EXPECT_TRUE(std::isinf(budget_caps(TimeBudgetParams{}, s).lm_deadline_ms));  // budget off
+}
+
+// The full solve grows with the window (every factor is relinearized) faster than the
+// levers between scans follow: the LM deadline cuts it within the scan. Model: a part
+// before ICP and two ICP iterations, both proportional to the features, then up to four
+// LM iterations whose cost grows with the scan count up to a full window, then a short
+// part after the solve; every part jitters by 10 %.
+int late_while_the_window_grows(bool lm_deadline, double* lm_iterations) {
+  const TimeBudgetParams p = params_with(12.0);
+  std::mt19937 rng(3);
+  std::normal_distribution<double> jitter(1.0, 0.1);
+  TimeBudgetState s;
+  int late = 0, iterations = 0;
+  for (int scan = 0; scan < 60; ++scan) {
+    const BudgetCaps caps = budget_caps(p, s);
+    const double f = caps.feature_fraction;
+    double elapsed = (3.0 + 3.0 * f) * jitter(rng);
+    for (int it = 0; it < 2; ++it) elapsed += (1.0 + f) * jitter(rng);
+    const double icp_end = elapsed;
+    const int cap = caps.max_full_lm_iterations > 0 ? caps.max_full_lm_iterations : 4;
+    const double per_iteration = 0.2 * std::min(scan, 15) * (0.4 + 0.6 * f);
+    for (int it = 0; it < cap; ++it) {
+      const double step = per_iteration * jitter(rng);
+      elapsed += step;
+      ++iterations;
+      if (lm_deadline && it + 1 < cap && elapsed + step > caps.lm_deadline_ms) break;
+    }
+    const double solve_end = elapsed;
+    elapsed += 0.3 * jitter(rng);
+    late += elapsed > p.budget_ms ? 1 : 0;
+    s = update_time_budget(p, s, {elapsed, elapsed - icp_end, 0.0, -1, elapsed - solve_end});
+  }
+  *lm_iterations = iterations / 60.0;
+  return late;
+}
+
+TEST(TimeBudget, LmDeadlineCutsTheGrowingSolveWithinTheScan) {
+  double with_iterations = 0, without_iterations = 0;
+  const int with = late_while_the_window_grows(true, &with_iterations);
+  const int without = late_while_the_window_grows(false, &without_iterations);
+  std::printf("late of 60: %d with the LM deadline, %d without; LM iterations %.2f / %.2f\n", with, without,
+              with_iterations, without_iterations);
+  // Measured: 1 and 5 late, 1.60 and 1.75 LM iterations a scan.
+  EXPECT_GE(without, 4);
+  EXPECT_LE(with, without / 3);
+  EXPECT_GT(with_iterations, 1.0);  // more than the LM cap's one iteration on average
+}
+
+TEST(TimeBudget, IcpStopRule) {
+  TimeBudgetParams p = params_with(10.0);
+  TimeBudgetState s;
+  s.tail_ms = 3.0;
+  const BudgetCaps caps = budget_caps(p, s);  // deadline 7 ms, at least 2 iterations, 1 cm
+  const double inf = std::numeric_limits<double>::infinity();
+  EXPECT_DOUBLE_EQ(caps.icp_deadline_ms, 7.0);
+  EXPECT_FALSE(icp_out_of_time(caps, 1, 9.0, 0.001, inf));  // under the minimum
+  EXPECT_FALSE(icp_out_of_time(caps, 2, 6.9, 0.001, inf));
+  EXPECT_TRUE(icp_out_of_time(caps, 2, 7.1, 0.001, inf));   // converging: the deadline
+  // Far from converged (step 5 cm): on to the whole budget, then only while steps shrink.
+  EXPECT_FALSE(icp_out_of_time(caps, 2, 9.9, 0.05, 0.04));
+  EXPECT_FALSE(icp_out_of_time(caps, 3, 12.0, 0.05, 0.08));
+  EXPECT_FALSE(icp_out_of_time(caps, 3, 12.0, 0.05, inf));  // first step at a new radius
+  EXPECT_TRUE(icp_out_of_time(caps, 3, 12.0, 0.05, 0.05));  // sliding or cycling
+  EXPECT_TRUE(icp_out_of_time(caps, 3, 12.0, 0.05, 0.03));
+  EXPECT_FALSE(icp_out_of_time(budget_caps(TimeBudgetParams{}, s), 9, 1e9, 0.001, 0.001));  // budget off
 }
 
 TEST(TimeBudget, ScaledFeatureCap) {
@@ -357,12 +438,14 @@ TEST(TimeBudget, EstimatorDegradesGracefullyUnderATinyBudget) {
   const TimeBudgetParams p;
   for (const ScanStats& s : cut.stats) EXPECT_TRUE(s.late);
   EXPECT_DOUBLE_EQ(cut.stats.back().feature_fraction, p.min_fraction);
-  int stopped = 0;
+  // (Past the minimum only while a step still moved the pose by over max_stop_step.)
+  int stopped = 0, at_minimum = 0;
   for (size_t i = 1; i < cut.stats.size(); ++i) {
-    EXPECT_LE(cut.stats[i].icp_iterations, p.min_icp_iterations);
+    at_minimum += cut.stats[i].icp_iterations <= p.min_icp_iterations ? 1 : 0;
     stopped += cut.stats[i].icp_budget_stop ? 1 : 0;
   }
   EXPECT_GT(stopped, 0);
+  EXPECT_GE(at_minimum, kScans - 4);
   EXPECT_TRUE(cut.stats.back().lm_budget_cap);
   EXPECT_EQ(cut.stats.back().full_lm_iterations, 1);
   // ... and the window keeps the fewest keyscans (the full run keeps more).
