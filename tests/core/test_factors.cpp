@@ -40,6 +40,23 @@ TEST(Factors, PlanarJacobiansMatchNumerical) {
   }
 }
 
+// The planar terms accumulate J_q only: J_m must be -J_q Ad(T^-1) for every match.
+TEST(Factors, PlanarMapJacobianIsTheRelativeAdjointOfTheQueryOne) {
+  std::mt19937 rng(9);
+  for (int trial = 0; trial < 20; ++trial) {
+    const Pose Xq = random_pose(rng), Xm = random_pose(rng);
+    const Matrix6d A = relative_adjoint(Xq, Xm);
+    for (int k = 0; k < 5; ++k) {
+      const Eigen::Vector3d pq = random_vec(rng, 20), pm = random_vec(rng, 20);
+      const Eigen::Vector3d n = random_vec(rng, 1).normalized();
+      Row6 Jq, Jm;
+      planar_residual(Xq, Xm, pq, pm, n, &Jq, &Jm);
+      const Row6 mapped = -Jq * A;
+      for (int i = 0; i < 6; ++i) EXPECT_NEAR(mapped[i], Jm[i], 1e-9 * (1 + Jm.norm())) << trial << " " << i;
+    }
+  }
+}
+
 TEST(Factors, PointJacobiansMatchNumerical) {
   std::mt19937 rng(11);
   for (int trial = 0; trial < 20; ++trial) {
