@@ -18,8 +18,11 @@
 // overconfident (absolute NEES mean 24-8500 over four scenes vs 8-550 with D). A scan without
 // point times (not deskewed) gets the same D; its half-sweep offset, common to all scans,
 // is not modelled.
-// E[nu^2] is the mean over the consecutive scans of the window, per component; before
-// three scans in a row exist, the change from rest (the estimator starts from rest).
+// E[nu^2] is the mean over the consecutive scans of the window, per component; the
+// estimator takes the larger of it at the smoothed poses and at the poses the ICP loops
+// registered (the smoothed ones alone left car drives' relative NEES over 5 scans
+// 1.2-1.4x too high, 2.3-3.8x with the velocity prior). Before three scans in a row
+// exist, the change from rest (the estimator starts from rest).
 // The estimator does not know b, so its error covariance is the consider covariance
 // P = H^-1 + H^-1 F D F H^-1 (F: the match-factor part of H; WindowCovariance).
 #include <vector>

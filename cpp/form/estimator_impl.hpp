@@ -41,6 +41,7 @@ struct WindowScan {
   int id = 0;
   double stamp = 0.0;
   Pose pose = Pose::Identity();
+  Pose registered = Pose::Identity();  // as its ICP loop left it, before any full solve
   Features features;  // what matching and the factors use (deskewed when enabled)
   Features raw;       // keypoints as measured; kept only when deskewing
   FeatureTimes times;
@@ -315,6 +316,13 @@ struct Estimator::Impl {
   std::vector<DistortionScan> motion_history(size_t n) const {
     std::vector<DistortionScan> out;
     for (size_t i = 0; i < n && i < scans.size(); ++i) out.push_back({scans[i].id, scans[i].stamp, scans[i].pose});
+    return out;
+  }
+  // The same at the poses the ICP loops left (WindowScan::registered): the velocity prior
+  // smooths the window's poses, not these.
+  std::vector<DistortionScan> registered_history(size_t n) const {
+    std::vector<DistortionScan> out = motion_history(n);
+    for (size_t i = 0; i < out.size(); ++i) out[i].pose = scans[i].registered;
     return out;
   }
   // The same for every window scan, at the poses being solved (slot i = scans[i]).

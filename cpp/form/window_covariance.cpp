@@ -54,7 +54,12 @@ void Estimator::Impl::update_covariance(const DenseSystem& sys, const Window& w,
     // chords (measured, README: the lagged model there was conservative, rel1 NEES 1.0-3.6;
     // the estimate's own posterior treats the residuals as independent, like the
     // information, and was overconfident 10x-500x).
-    const Matrix6d lagged = distortion_covariance(motion_history(scans.size()));
+    // The velocity changes read from the smoothed poses and from the poses the ICP loops
+    // registered, the larger per component: the smoothed ones are smoother than the sweeps
+    // were deskewed with on car drives (more so with the velocity prior), the registered
+    // ones read less on some ATV scans. Measured, README.
+    const Matrix6d lagged = distortion_covariance(motion_history(scans.size()))
+                                .cwiseMax(distortion_covariance(registered_history(scans.size())));
     std::vector<Vector6d> checks;
     for (const WindowScan& s : scans)
       if (s.velocity_estimated && s.velocity_check) checks.push_back(*s.velocity_check);

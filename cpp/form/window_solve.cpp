@@ -184,6 +184,7 @@ void Estimator::Impl::optimize(int k) {
     }
     step_before = step;
   }
+  scans.back().registered = w.poses[static_cast<size_t>(kslot)];
   icp_end_ms = ms_since(scan_start);
   if (icp_floor_ms < 0) icp_floor_ms = icp_end_ms;
 

@@ -242,6 +242,8 @@ TEST(CovarianceConsistency, DISABLED_Table) {
                     &c.drift_turn_sigma_deg) != 4)
       FAIL() << "FORM_NEES_DRIFT: four comma-separated numbers";
   }
+  // FORM_NEES_VELOCITY_PRIOR: Config::velocity_prior_scale.
+  if (const char* v = std::getenv("FORM_NEES_VELOCITY_PRIOR")) c.velocity_prior_scale = std::atof(v);
   const double d = std::getenv("FORM_NEES_DURATION") ? std::atof(std::getenv("FORM_NEES_DURATION")) : 10.0;
   const int seeds = std::getenv("FORM_NEES_SEEDS") ? std::atoi(std::getenv("FORM_NEES_SEEDS")) : 2;
   std::FILE* dump = std::getenv("FORM_NEES_DUMP") ? std::fopen(std::getenv("FORM_NEES_DUMP"), "w") : nullptr;
