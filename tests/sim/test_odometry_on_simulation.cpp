@@ -56,17 +56,18 @@ TEST(OdometryOnSimulation, UndistortedDriveIsAccurate) {
   EXPECT_LT(e.smoothed.rte[1].trans_rmse_m, 0.25);
 }
 
-// velocity_prior_scale (opt-in): the soft constant-velocity prior between consecutive window
-// poses removes most of a car's scan-to-scan jitter (measured on this 6 s drive: smoothed
-// RTE_1 0.0107 -> 0.0063 m, RTE_30 0.055 -> 0.036 m).
+// velocity_prior_scale (default 2): the soft constant-velocity prior between consecutive
+// window poses removes most of a car's scan-to-scan jitter (measured on this 6 s drive:
+// smoothed RTE_1 0.0107 -> 0.0063 m, RTE_30 0.055 -> 0.036 m).
 TEST(OdometryOnSimulation, VelocityPriorSmoothsTheCarsSteps) {
   sim::SimOptions o;
   o.sensor = "vlp16";
   o.duration = 6.0;
-  Config off;
-  off.num_threads = 1;
-  Config on = off;
-  on.velocity_prior_scale = 2.0;
+  Config on;
+  on.num_threads = 1;
+  EXPECT_EQ(on.velocity_prior_scale, 2.0);
+  Config off = on;
+  off.velocity_prior_scale = 0.0;
   const Errors a = run(o, off), b = run(o, on);
   EXPECT_LT(b.smoothed.rte[0].trans_rmse_m, 0.75 * a.smoothed.rte[0].trans_rmse_m);
   EXPECT_LT(b.smoothed.rte[1].trans_rmse_m, a.smoothed.rte[1].trans_rmse_m);
