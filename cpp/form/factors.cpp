@@ -47,9 +47,10 @@ PairLinearization accumulate_pair(std::span<const Match> planar, std::span<const
       rows = 0;
     };
     Row6 Jq;
+    const Pose T = Xm.inverse() * Xq;
     for (const Match& m : planar) {
-      const double res = planar_residual(Xq, Xm, query.planar_points[m.query], map.planar_points[m.map],
-                                         map.planar_normals[m.map], &Jq);
+      const double res = planar_residual_relative(T, query.planar_points[m.query], map.planar_points[m.map],
+                                                  map.planar_normals[m.map], &Jq);
       const double sw = row_scale(planar_weight * res * res, loss.planar_scale);
       rp[rows] = sw * res;
       Jp.row(rows) = sw * Jq;
@@ -108,9 +109,10 @@ PairLinearization linearize_pair(std::span<const Match> planar, std::span<const 
 double pair_cost(std::span<const Match> planar, std::span<const Match> point, const Features& query,
                  const Features& map, const Pose& Xq, const Pose& Xm, double planar_weight, double point_weight) {
   double cost = 0.0;
+  const Pose T = Xm.inverse() * Xq;
   for (const Match& m : planar) {
-    const double r = planar_residual(Xq, Xm, query.planar_points[m.query], map.planar_points[m.map],
-                                     map.planar_normals[m.map]);
+    const double r = planar_residual_relative(T, query.planar_points[m.query], map.planar_points[m.map],
+                                              map.planar_normals[m.map]);
     cost += 0.5 * planar_weight * r * r;
   }
   for (const Match& m : point) {
@@ -132,9 +134,10 @@ double pair_cost(std::span<const Match> planar, std::span<const Match> point, co
                  const RobustLoss& loss) {
   if (!loss.active()) return pair_cost(planar, point, query, map, Xq, Xm, planar_weight, point_weight);
   double cost = 0.0;
+  const Pose T = Xm.inverse() * Xq;
   for (const Match& m : planar) {
-    const double r = planar_residual(Xq, Xm, query.planar_points[m.query], map.planar_points[m.map],
-                                     map.planar_normals[m.map]);
+    const double r = planar_residual_relative(T, query.planar_points[m.query], map.planar_points[m.map],
+                                              map.planar_normals[m.map]);
     cost += 0.5 * robust_rho(loss.kernel, planar_weight * r * r, loss.planar_scale);
   }
   for (const Match& m : point) {

@@ -52,6 +52,19 @@ inline double planar_residual(const Pose& Xq, const Pose& Xm, const Eigen::Vecto
   return nw.dot(d);
 }
 
+// The same residual from the relative pose T = X_m^-1 X_q, computed once per pair:
+// r = n_m . (T p_q - p_m), J_q = [p_q x n_q, n_q] with n_q = R_T^T n_m (half the products of
+// the two-pose form, for the loops over a pair's matches).
+inline double planar_residual_relative(const Pose& T, const Eigen::Vector3d& pq, const Eigen::Vector3d& pm,
+                                       const Eigen::Vector3d& nm, Row6* Jq = nullptr) {
+  if (Jq != nullptr) {
+    const Eigen::Vector3d nq = T.linear().transpose() * nm;
+    Jq->head<3>() = pq.cross(nq).transpose();
+    Jq->tail<3>() = nq.transpose();
+  }
+  return nm.dot(T * pq - pm);
+}
+
 // Eq. (4): r = X_q p_q - X_m p_m.
 inline Eigen::Vector3d point_residual(const Pose& Xq, const Pose& Xm, const Eigen::Vector3d& pq,
                                       const Eigen::Vector3d& pm, Matrix36* Jq = nullptr, Matrix36* Jm = nullptr) {

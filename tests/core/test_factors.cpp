@@ -40,7 +40,8 @@ TEST(Factors, PlanarJacobiansMatchNumerical) {
   }
 }
 
-// The planar terms accumulate J_q only: J_m must be -J_q Ad(T^-1) for every match.
+// The planar terms accumulate J_q only, from T = X_m^-1 X_q: J_m must be -J_q Ad(T^-1), and
+// the relative form must give the two-pose residual and J_q.
 TEST(Factors, PlanarMapJacobianIsTheRelativeAdjointOfTheQueryOne) {
   std::mt19937 rng(9);
   for (int trial = 0; trial < 20; ++trial) {
@@ -52,6 +53,10 @@ TEST(Factors, PlanarMapJacobianIsTheRelativeAdjointOfTheQueryOne) {
       Row6 Jq, Jm;
       planar_residual(Xq, Xm, pq, pm, n, &Jq, &Jm);
       const Row6 mapped = -Jq * A;
+      Row6 Jr;
+      const double r = planar_residual(Xq, Xm, pq, pm, n);
+      EXPECT_NEAR(planar_residual_relative(Xm.inverse() * Xq, pq, pm, n, &Jr), r, 1e-9 * (1 + std::abs(r)));
+      for (int i = 0; i < 6; ++i) EXPECT_NEAR(Jr[i], Jq[i], 1e-9 * (1 + Jq.norm())) << trial << " " << i;
       for (int i = 0; i < 6; ++i) EXPECT_NEAR(mapped[i], Jm[i], 1e-9 * (1 + Jm.norm())) << trial << " " << i;
     }
   }
