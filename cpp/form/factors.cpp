@@ -6,13 +6,34 @@ namespace form {
 
 namespace {
 
-// One accumulation for the plain and the robust linearization. Residual rows are stacked
-// in a fixed-size block and folded into H with one matrix product per block: far faster
-// than a rank-1 update per residual, and allocation-free. The planar rows carry only J_q
-// (6 columns) and their 6x6 sums are mapped to the pair's 12x12 terms once with
-// relative_adjoint (4x fewer products than 12-column rows); the point rows, whose
-// world-frame residual also depends on X_m itself, keep 12 columns. Robust: the rows of J
-// and r are scaled by sqrt(rho'(s)) before the fold, so H = sum w rho' J^T J and
+// Residual rows stacked in a fixed-size block and folded into (H, g) with one matrix
+// product per block: far faster than a rank-1 update per residual, and allocation-free.
+// Only H's upper triangle is written. `cost`, when not null, receives 0.5 w |r|^2 per
+// block (the plain linearization; the robust one sums rho per residual instead).
+template <int kCols>
+struct RowStack {
+  static constexpr int kRows = 96;
+  Eigen::Matrix<double, kRows, kCols> J;
+  Eigen::Matrix<double, kRows, 1> r;
+  int rows = 0;
+
+  template <class MatH, class VecG>
+  void fold(MatH& H, VecG& g, double weight, double* cost) {
+    if (rows == 0) return;
+    const auto Jb = J.topRows(rows);
+    const auto rb = r.head(rows);
+    H.template selfadjointView<Eigen::Upper>().rankUpdate(Jb.transpose(), weight);
+    g.noalias() += weight * Jb.transpose() * rb;
+    if (cost != nullptr) *cost += 0.5 * weight * rb.squaredNorm();
+    rows = 0;
+  }
+};
+
+// One accumulation for the plain and the robust linearization. The planar rows carry only
+// J_q (6 columns), from T = X_m^-1 X_q, and their 6x6 sums are mapped to the pair's 12x12
+// terms once with relative_adjoint (4x fewer products than 12-column rows); the point rows,
+// whose world-frame residual also depends on X_m itself, keep 12 columns. Robust: the rows
+// of J and r are scaled by sqrt(rho'(s)) before the fold, so H = sum w rho' J^T J and
 // g = sum w rho' J^T r, and the cost is summed from rho directly. Plain: the scale is
 // exactly 1 and the cost is folded per block.
 template <bool kRobust>
@@ -20,7 +41,7 @@ PairLinearization accumulate_pair(std::span<const Match> planar, std::span<const
                                   const Features& map, const Pose& Xq, const Pose& Xm, double planar_weight,
                                   double point_weight, const RobustLoss& loss) {
   PairLinearization out;
-  constexpr int kRows = 96;
+  double* const folded_cost = kRobust ? nullptr : &out.cost;
   // sqrt of the IRLS weight of a residual with squared whitened norm s (and its cost).
   auto row_scale = [&](double s, double scale) {
     if constexpr (!kRobust) {
@@ -32,34 +53,23 @@ PairLinearization accumulate_pair(std::span<const Match> planar, std::span<const
   };
 
   if (!planar.empty()) {
-    Eigen::Matrix<double, kRows, 6> Jp;
-    Eigen::Matrix<double, kRows, 1> rp;
+    RowStack<6> stack;
     Matrix6d Hq = Matrix6d::Zero();
     Vector6d gq = Vector6d::Zero();
-    int rows = 0;
-    auto fold = [&] {
-      if (rows == 0) return;
-      const auto Jb = Jp.topRows(rows);
-      const auto rb = rp.head(rows);
-      Hq.selfadjointView<Eigen::Upper>().rankUpdate(Jb.transpose(), planar_weight);
-      gq.noalias() += planar_weight * Jb.transpose() * rb;
-      if constexpr (!kRobust) out.cost += 0.5 * planar_weight * rb.squaredNorm();
-      rows = 0;
-    };
     Row6 Jq;
     const Pose T = Xm.inverse() * Xq;
     for (const Match& m : planar) {
       const double res = planar_residual_relative(T, query.planar_points[m.query], map.planar_points[m.map],
                                                   map.planar_normals[m.map], &Jq);
       const double sw = row_scale(planar_weight * res * res, loss.planar_scale);
-      rp[rows] = sw * res;
-      Jp.row(rows) = sw * Jq;
-      if (++rows == kRows) fold();
+      stack.r[stack.rows] = sw * res;
+      stack.J.row(stack.rows) = sw * Jq;
+      if (++stack.rows == stack.kRows) stack.fold(Hq, gq, planar_weight, folded_cost);
     }
-    fold();
+    stack.fold(Hq, gq, planar_weight, folded_cost);
     Hq.triangularView<Eigen::StrictlyLower>() = Hq.transpose();
     // J = J_q [I, -A]: H = [Hq, -Hq A; -A^T Hq, A^T Hq A], g = [gq; -A^T gq].
-    const Matrix6d A = relative_adjoint(Xq, Xm);
+    const Matrix6d A = relative_adjoint(T);
     const Matrix6d HqA = Hq * A;
     out.H.topLeftCorner<6, 6>() = Hq;
     out.H.topRightCorner<6, 6>() = -HqA;
@@ -69,30 +79,19 @@ PairLinearization accumulate_pair(std::span<const Match> planar, std::span<const
   }
 
   if (!point.empty()) {
-    Eigen::Matrix<double, kRows, 12> J;
-    Eigen::Matrix<double, kRows, 1> r;
-    int rows = 0;
-    auto fold = [&] {
-      if (rows == 0) return;
-      const auto Jb = J.topRows(rows);
-      const auto rb = r.head(rows);
-      out.H.selfadjointView<Eigen::Upper>().rankUpdate(Jb.transpose(), point_weight);
-      out.g.noalias() += point_weight * Jb.transpose() * rb;
-      if constexpr (!kRobust) out.cost += 0.5 * point_weight * rb.squaredNorm();
-      rows = 0;
-    };
+    RowStack<12> stack;
     Matrix36 Jq3, Jm3;
     for (const Match& m : point) {
-      if (rows + 3 > kRows) fold();
+      if (stack.rows + 3 > stack.kRows) stack.fold(out.H, out.g, point_weight, folded_cost);
       const Eigen::Vector3d res =
           point_residual(Xq, Xm, query.point_points[m.query], map.point_points[m.map], &Jq3, &Jm3);
       const double sw = row_scale(point_weight * res.squaredNorm(), loss.point_scale);
-      r.segment<3>(rows) = sw * res;
-      J.block<3, 6>(rows, 0) = sw * Jq3;
-      J.block<3, 6>(rows, 6) = sw * Jm3;
-      rows += 3;
+      stack.r.segment<3>(stack.rows) = sw * res;
+      stack.J.block<3, 6>(stack.rows, 0) = sw * Jq3;
+      stack.J.block<3, 6>(stack.rows, 6) = sw * Jm3;
+      stack.rows += 3;
     }
-    fold();
+    stack.fold(out.H, out.g, point_weight, folded_cost);
   }
   out.H.triangularView<Eigen::StrictlyLower>() = out.H.transpose();
   return out;

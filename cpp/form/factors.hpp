@@ -82,10 +82,10 @@ inline Eigen::Vector3d point_residual(const Pose& Xq, const Pose& Xm, const Eige
 // A residual that depends on the two poses only through T = X_m^-1 X_q (the planar one,
 // Eq. (3), is n_m . (T p_q - p_m)) has J_m = -J_q Ad(T^-1): perturbing X_m by d moves T by
 // -Ad(T^-1) d in T's own increments. One 6x6 map per pair, so a pair's planar terms
-// accumulate 6x6 and are mapped to 12x12 once. Ad(S) = [R 0; [t]x R R] for S = (R, t)
-// and increments [omega; v].
-inline Matrix6d relative_adjoint(const Pose& Xq, const Pose& Xm) {
-  const Pose S = Xq.inverse() * Xm;  // T^-1
+// accumulate 6x6 and are mapped to 12x12 once. Returns Ad(T^-1); Ad(S) = [R 0; [t]x R R]
+// for S = (R, t) and increments [omega; v].
+inline Matrix6d relative_adjoint(const Pose& T) {
+  const Pose S = T.inverse();
   Matrix6d A = Matrix6d::Zero();
   A.topLeftCorner<3, 3>() = S.linear();
   A.bottomLeftCorner<3, 3>() = skew(S.translation()) * S.linear();

@@ -29,7 +29,6 @@ TimeBudgetState update_time_budget(const TimeBudgetParams& p, const TimeBudgetSt
   const double tail_ms = non_negative(t.tail_ms);
   const double post_ms = non_negative(t.post_ms);
   if (p.spread > 0 && std::isfinite(t.extra_icp_ms)) scan_ms -= std::clamp(t.extra_icp_ms, 0.0, scan_ms);
-  const int keyscans = t.keyscans;
   if (s.scans == 0) {
     s.mean_ms = scan_ms;
     s.tail_ms = tail_ms;
@@ -64,8 +63,8 @@ TimeBudgetState update_time_budget(const TimeBudgetParams& p, const TimeBudgetSt
   // full solve, a car's window grows to 30 scans), so while still late one keyscan fewer
   // per scan, down to min_keyscans; released first. Keyscans are added one scan at a time
   // at most, so without the cap the window grows back at its own pace.
-  if (s.lm_capped && q > p.budget_ms && keyscans > p.min_keyscans) {
-    s.keyscan_cap = std::max(p.min_keyscans, (s.keyscan_cap > 0 ? std::min(s.keyscan_cap, keyscans) : keyscans) - 1);
+  if (s.lm_capped && q > p.budget_ms && t.keyscans > p.min_keyscans) {
+    s.keyscan_cap = std::max(p.min_keyscans, (s.keyscan_cap > 0 ? std::min(s.keyscan_cap, t.keyscans) : t.keyscans) - 1);
     return s;
   }
   if (s.keyscan_cap > 0 && q < p.grow_below * p.budget_ms) {

@@ -46,7 +46,7 @@ TEST(Factors, PlanarMapJacobianIsTheRelativeAdjointOfTheQueryOne) {
   std::mt19937 rng(9);
   for (int trial = 0; trial < 20; ++trial) {
     const Pose Xq = random_pose(rng), Xm = random_pose(rng);
-    const Matrix6d A = relative_adjoint(Xq, Xm);
+    const Matrix6d A = relative_adjoint(Xm.inverse() * Xq);
     for (int k = 0; k < 5; ++k) {
       const Eigen::Vector3d pq = random_vec(rng, 20), pm = random_vec(rng, 20);
       const Eigen::Vector3d n = random_vec(rng, 1).normalized();
