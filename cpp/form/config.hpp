@@ -37,6 +37,11 @@ struct Config {
   // splits car drives (1.1-3.3 deg/s) from walks and ATV rides (5-43 deg/s), and the
   // estimate only helps the latter (README, deskew).
   double scan_velocity_gate_deg = 4.0;
+  // ... with the motion within that sweep the curve through this many earlier window poses
+  // (0-2), its start and the next start: 0 = constant velocity, 1 quadratic, 2 cubic
+  // (scan_motion.hpp). Measured on 12 simulated walks and ATV rides: causal RTE_1 x0.87
+  // with 1 (x0.85 with 2), smoothed x0.98 (x0.99); cars unchanged (README, deskew).
+  int scan_motion_history = 1;
   // ... and deskew those scans inside the smoother once the next scan is in the window:
   // along the curve through the window poses around the sweep (up to cubic), so their
   // keypoints move with the poses being solved (sweep_curve.hpp, sweep_factor.hpp).

@@ -333,6 +333,7 @@ struct Estimator::Impl {
   }
   LinearTerm prediction_prior(int k, const Pose& predicted) const;
   ScanMotionPrior scan_motion_prior() const;
+  ScanMotionCurve scan_motion_curve(const Window& w) const;
   bool velocity_gate_open(const ScanMotionPrior& prior) const;
   void optimize(int k);  // Sec. III-B, window_solve.cpp
   double match_distance(int k, int iteration) const;

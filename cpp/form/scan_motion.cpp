@@ -21,13 +21,49 @@ Eigen::Matrix<double, 3, 6> deskew_jacobian(const Pose& motion, const Eigen::Vec
 }
 }  // namespace
 
+SweepCurve scan_motion_curve(const ScanMotionCurve& c, const Pose& pose, const Vector6d& velocity) {
+  SweepCurve out;
+  out.nodes = 2 + c.previous;
+  out.t[1] = c.period;
+  out.xi[1] = velocity * c.period;
+  for (int j = 0; j < c.previous; ++j) {
+    out.t[static_cast<size_t>(2 + j)] = c.t[static_cast<size_t>(j)];
+    out.xi[static_cast<size_t>(2 + j)] = local(pose, c.poses[static_cast<size_t>(j)]);
+  }
+  return out;
+}
+
 double refine_scan_motion(std::span<const PairFactor> factors, const Window& w, const Features& raw,
-                          const FeatureTimes& times, const ScanMotionPrior& prior, double planar_weight,
-                          double point_weight, const RobustLoss& loss, Pose& pose, Vector6d& velocity,
-                          Features& deskewed) {
+                          const FeatureTimes& times, const ScanMotionPrior& prior, const ScanMotionCurve& curve,
+                          double planar_weight, double point_weight, const RobustLoss& loss, Pose& pose,
+                          Vector6d& velocity, Features& deskewed) {
+  const SweepCurve c = scan_motion_curve(curve, pose, velocity);
+  const SweepMotion motion(c);
+  // `deskewed` is at the velocity of the last call but not at the pose the ICP loop has
+  // moved since, on which a curve through earlier poses also depends (by at most the
+  // weight of those nodes, 1/8 of the pose step for a quadratic): the loop converges with
+  // the pose, and each call ends with the keypoints deskewed at its result.
+  //
+  // The earlier nodes are held in the world, so a step d of the pose moves them by
+  // d local(X (+) d, Y) / d d = [[-I, 0], [[t_Y]x, -I]] (to first order) in the sweep's
+  // tangent space; a keypoint at tau moves with their sum, Lagrange-weighted: the rows
+  // nD * that = -(L2 + L3) nD + [nD_t * (L2 [t_2]x + L3 [t_3]x), 0].
+  std::array<Eigen::Matrix3d, 2> K;
+  for (int j = 0; j < curve.previous; ++j) K[static_cast<size_t>(j)] = skew(c.xi[static_cast<size_t>(2 + j)].tail<3>());
+  const auto add_held = [&](double tau, const auto& nD, auto&& J) {
+    double sum = 0.0;
+    Eigen::Matrix3d M = Eigen::Matrix3d::Zero();
+    for (int j = 0; j < curve.previous; ++j) {
+      const double l = motion.weight(2 + j, tau);
+      sum += l;
+      M += l * K[static_cast<size_t>(j)];
+    }
+    J -= sum * nD;
+    J.leftCols(3) += nD.rightCols(3) * M;
+  };
   Matrix12 H = Matrix12::Zero();
   Vector12 g = Vector12::Zero();
-  const Features& q = deskewed;  // deskewed with `velocity` on entry
+  const Features& q = deskewed;
   double max_tau = 0.0;
   // Rows are stacked (already scaled by sqrt of their weight) and folded into H in blocks:
   // one matrix product per block instead of a rank-1 update per residual (as factors.cpp).
@@ -41,8 +77,15 @@ double refine_scan_motion(std::span<const PairFactor> factors, const Window& w, 
     g.noalias() += Jb.topRows(rows).transpose() * rb.head(rows);
     rows = 0;
   };
+  // d p' / d xi(tau) of the keypoint p' = motion.at(tau) p, and the weight of the velocity
+  // (the next node is at velocity * period) in xi(tau).
+  const auto point_jacobian = [&](double tau, const Eigen::Vector3d& p, Eigen::Matrix<double, 3, 6>& D) {
+    D = deskew_jacobian(motion.at(tau), p, 1.0);
+    return motion.next_weight(tau) * curve.period;
+  };
   Row6 Jq;
   Matrix36 Jq3;
+  Eigen::Matrix<double, 3, 6> D;
   for (const PairFactor& f : factors) {
     const int mslot = w.slot(f.map_scan);
     if (mslot < 0) continue;
@@ -52,10 +95,12 @@ double refine_scan_motion(std::span<const PairFactor> factors, const Window& w, 
       const double tau = times.planar[static_cast<size_t>(m.query)];
       const double r = planar_residual(pose, Xm, q.planar_points[m.query], map.planar_points[m.map],
                                        map.planar_normals[m.map], &Jq, nullptr);
-      const Pose motion = motion_at(velocity, tau);
+      const double lv = point_jacobian(tau, raw.planar_points[m.query], D);
       // dr/dp' = n_q^T, the map normal in the scan's frame (the translation part of Jq).
+      const Row6 nD = Jq.tail<3>() * D;
       Row12 J;
-      J << Jq, Jq.tail<3>() * deskew_jacobian(motion, raw.planar_points[m.query], tau);
+      J << Jq, lv * nD;
+      if (curve.previous > 0) add_held(tau, nD, J.head<6>());
       const double s = planar_weight * r * r;
       const double sw = std::sqrt(planar_weight * robust_weight(loss.kernel, s, loss.planar_scale));
       if (rows + 1 > kRows) fold();
@@ -67,9 +112,11 @@ double refine_scan_motion(std::span<const PairFactor> factors, const Window& w, 
     for (const Match& m : f.point) {
       const double tau = times.point[static_cast<size_t>(m.query)];
       const Eigen::Vector3d r = point_residual(pose, Xm, q.point_points[m.query], map.point_points[m.map], &Jq3, nullptr);
-      const Pose motion = motion_at(velocity, tau);
+      const double lv = point_jacobian(tau, raw.point_points[m.query], D);
+      const Matrix36 RD = pose.linear() * D;
       Eigen::Matrix<double, 3, 12> J;
-      J << Jq3, pose.linear() * deskew_jacobian(motion, raw.point_points[m.query], tau);
+      J << Jq3, lv * RD;
+      if (curve.previous > 0) add_held(tau, RD, J.leftCols<6>());
       const double s = point_weight * r.squaredNorm();
       const double sw = std::sqrt(point_weight * robust_weight(loss.kernel, s, loss.point_scale));
       if (rows + 3 > kRows) fold();
@@ -92,7 +139,11 @@ double refine_scan_motion(std::span<const PairFactor> factors, const Window& w, 
   if (!step.allFinite()) return 0.0;
   pose = retract(pose, step.head<6>());
   velocity += step.tail<6>();
-  deskew(raw, times, velocity, deskewed);
+  if (curve.previous > 0) {
+    deskew(raw, times, SweepMotion(scan_motion_curve(curve, pose, velocity)), deskewed);
+  } else {
+    deskew(raw, times, velocity, deskewed);
+  }
   return step.tail<6>().norm() * max_tau;
 }
 

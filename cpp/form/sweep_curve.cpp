@@ -42,7 +42,7 @@ SweepMotion::SweepMotion(const SweepCurve& curve) : nodes_(curve.nodes), t_(curv
   }
   const Eigen::MatrixXd C = V.fullPivLu().solve(X);
   for (int k = 0; k < n; ++k) c_[static_cast<size_t>(k)] = C.row(k).transpose();
-  for (int j = 0; j < 2; ++j) {
+  for (int j = 0; j < nodes_; ++j) {
     double d = 1.0;
     for (int k = 0; k < nodes_; ++k)
       if (k != j) d *= t_[static_cast<size_t>(j)] - t_[static_cast<size_t>(k)];

@@ -42,13 +42,14 @@ class SweepMotion {
   double span() const { return t_[1]; }  // time to the next node: the sweep [s]
   double own_weight(double tau) const { return basis(0, tau); }
   double next_weight(double tau) const { return basis(1, tau); }
+  double weight(int node, double tau) const { return basis(node, tau); }  // node < nodes
 
  private:
   double basis(int node, double tau) const;
   std::array<Vector6d, 3> c_{Vector6d::Zero(), Vector6d::Zero(), Vector6d::Zero()};
   int nodes_ = 1;
   std::array<double, 4> t_{};
-  std::array<double, 2> inv_den_{1.0, 1.0};  // 1 / prod (t_j - t_k) for nodes 0 and 1
+  std::array<double, 4> inv_den_{1.0, 1.0, 1.0, 1.0};  // 1 / prod (t_j - t_k) per node
 };
 
 }  // namespace form

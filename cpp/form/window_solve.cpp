@@ -63,6 +63,23 @@ ScanMotionPrior Estimator::Impl::scan_motion_prior() const {
   return p;
 }
 
+// The earlier window poses the newest sweep's motion curve passes through
+// (Config::scan_motion_history): the consecutive scans just before it, at the poses `w`
+// holds during the ICP loop (the last full solve's).
+ScanMotionCurve Estimator::Impl::scan_motion_curve(const Window& w) const {
+  ScanMotionCurve c;
+  const size_t n = scans.size();
+  c.period = n >= 2 ? scans[n - 1].stamp - scans[n - 2].stamp : 0.0;
+  for (int j = 0; j < config.scan_motion_history && static_cast<size_t>(j) + 1 < n; ++j) {
+    const WindowScan& s = scans[n - 2 - static_cast<size_t>(j)];
+    if (s.id != scans.back().id - 1 - j || !(s.stamp < scans.back().stamp)) break;
+    c.t[static_cast<size_t>(j)] = s.stamp - scans.back().stamp;
+    c.poses[static_cast<size_t>(j)] = w.poses[n - 2 - static_cast<size_t>(j)];
+    ++c.previous;
+  }
+  return c;
+}
+
 // Whether the newest scan's velocity is worth estimating: only when the angular velocity
 // changes quickly (the prior's RMS change per sweep over Config::scan_velocity_gate_deg).
 // Where it does not (cars) the previous sweeps' velocity, repaired with the chord to the
@@ -124,6 +141,7 @@ void Estimator::Impl::optimize(int k) {
   bool motion = config.estimate_scan_velocity && scans.back().deskewed() && k >= 2 && kslot >= 2;
   const ScanMotionPrior motion_prior = motion ? scan_motion_prior() : ScanMotionPrior{};
   motion = motion && velocity_gate_open(motion_prior);
+  const ScanMotionCurve motion_curve = motion ? scan_motion_curve(w) : ScanMotionCurve{};
   scans.back().velocity_estimated = stats.velocity_estimated = motion;
   icp_floor_ms = -1.0;
   // Joint deskew: the loop's new matches see the linked sweeps as last deskewed (the
@@ -150,8 +168,8 @@ void Estimator::Impl::optimize(int k) {
     double velocity_step = 0.0;
     if (motion) {
       WindowScan& s = scans.back();
-      velocity_step = refine_scan_motion(matches.factors, w, s.raw, s.times, motion_prior, weight(), point_weight(),
-                                         robust, w.poses[static_cast<size_t>(kslot)], s.velocity, s.features);
+      velocity_step = refine_scan_motion(matches.factors, w, s.raw, s.times, motion_prior, motion_curve, weight(),
+                                         point_weight(), robust, w.poses[static_cast<size_t>(kslot)], s.velocity, s.features);
     }
     Terms terms = make_terms();
     for (const PairFactor& f : matches.factors) terms.factors.push_back(&f);

@@ -18,9 +18,10 @@ struct Sweep {
   PairFactor factor;
 };
 
-// Points on the ground and two walls, seen from a sensor at X (sweep start) moving with
-// body velocity v: point i is measured at tau_i from the pose X * motion_at(v, tau_i).
-Sweep make_sweep(const Pose& X, const Vector6d& v) {
+// Points on the ground and two walls, seen from a sensor at X (sweep start) moving along
+// `motion`: point i is measured at tau_i from the pose X * motion(tau_i).
+template <class Motion>
+Sweep make_sweep(const Pose& X, const Motion& motion) {
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> u(-6.0, 6.0), t(0.0, 0.1);
   Sweep s;
@@ -37,13 +38,17 @@ Sweep make_sweep(const Pose& X, const Vector6d& v) {
     s.map.planar_points.push_back(P);  // map scan at the identity: world = its frame
     s.map.planar_normals.push_back(n);
     s.map.planar_index.push_back(i);
-    s.raw.planar_points.push_back((X * motion_at(v, tau)).inverse() * P);
+    s.raw.planar_points.push_back((X * motion(tau)).inverse() * P);
     s.raw.planar_normals.push_back(n);
     s.raw.planar_index.push_back(i);
     s.times.planar.push_back(static_cast<float>(tau));
     s.factor.planar.push_back({i, i});
   }
   return s;
+}
+// ... moving with constant body velocity v.
+Sweep make_sweep(const Pose& X, const Vector6d& v) {
+  return make_sweep(X, [&](double tau) { return motion_at(v, tau); });
 }
 
 struct Fit {
@@ -53,7 +58,7 @@ struct Fit {
 
 // `iterations` steps from rest at the origin, the map scan at the identity.
 Fit fit(Sweep& s, std::span<const PairFactor> factors, const ScanMotionPrior& prior, double planar_weight,
-        double point_weight, int iterations) {
+        double point_weight, int iterations, const ScanMotionCurve& curve = {}) {
   Fit f;
   deskew(s.raw, s.times, f.velocity, s.query);
   Window w;
@@ -61,7 +66,7 @@ Fit fit(Sweep& s, std::span<const PairFactor> factors, const ScanMotionPrior& pr
   w.poses = {Pose::Identity(), f.pose};
   w.features = {&s.map, &s.query};
   for (int it = 0; it < iterations; ++it) {
-    refine_scan_motion(factors, w, s.raw, s.times, prior, planar_weight, point_weight, RobustLoss{}, f.pose,
+    refine_scan_motion(factors, w, s.raw, s.times, prior, curve, planar_weight, point_weight, RobustLoss{}, f.pose,
                        f.velocity, s.query);
   }
   return f;
@@ -107,6 +112,37 @@ TEST(ScanMotion, ManyFactorsMixingPlanarAndPointMatches) {
   const Fit f = fit(s, factors, unknown(), 100.0, 100.0, 15);
   EXPECT_LT((f.velocity - v).norm(), 1e-2) << f.velocity.transpose();
   EXPECT_LT(local(f.pose, X).norm(), 1e-4);
+}
+
+TEST(ScanMotion, CurveThroughEarlierPosesFollowsAVelocityChangeWithinTheSweep) {
+  // The sensor brakes and turns within the sweep: its motion is the quadratic (cubic) through
+  // the previous sweep's start (and the one before; held, as the window holds them), its own
+  // start and the next start. With those poses in the curve the fit recovers the pose and the
+  // chord to the next start; at constant velocity it cannot follow the bend and lands
+  // centimetres off.
+  const double T = 0.1;
+  const Pose X = retract(Pose::Identity(), (Vector6d() << 0.01, -0.02, 0.05, 0.3, -0.1, 0.05).finished());
+  Vector6d v, before, earlier;
+  v << 0.1, 0.05, 0.9, 4.0, 0.8, 0.3;          // chord to the next start [rad/s; m/s]
+  before << -0.2, 0.1, -0.6, 7.0, -0.4, 0.0;   // the previous sweep's
+  earlier << 0.3, -0.1, -0.2, 6.0, 0.2, -0.3;  // the one before
+  for (int previous : {1, 2}) {
+    ScanMotionCurve curve;
+    curve.period = T;
+    curve.previous = previous;
+    curve.t = {-T, -2 * T};
+    curve.poses[0] = X * motion_at(before, T).inverse();
+    curve.poses[1] = curve.poses[0] * motion_at(earlier, T).inverse();
+    const SweepMotion truth(scan_motion_curve(curve, X, v));
+    Sweep s = make_sweep(X, [&](double tau) { return truth.at(tau); });
+    const Fit with = fit(s, {&s.factor, 1}, unknown(), 1.0 / (0.1 * 0.1), 1.0, 15, curve);
+    EXPECT_LT((with.velocity - v).head<3>().norm(), 1e-3) << previous << ": " << with.velocity.transpose();
+    EXPECT_LT((with.velocity - v).tail<3>().norm(), 1e-2) << previous << ": " << with.velocity.transpose();
+    EXPECT_LT(local(with.pose, X).norm(), 1e-4) << previous;
+    const Fit without = fit(s, {&s.factor, 1}, unknown(), 1.0 / (0.1 * 0.1), 1.0, 15);
+    EXPECT_GT(local(without.pose, X).tail<3>().norm(), 0.01) << previous;
+    EXPECT_GT(local(without.pose, X).norm(), 20 * local(with.pose, X).norm()) << previous;
+  }
 }
 
 TEST(ScanMotion, TightPriorHoldsThePredictedVelocity) {
