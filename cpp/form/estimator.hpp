@@ -50,6 +50,7 @@ struct ScanStats {
   double feature_fraction = 1.0;  // share of planar_feats_per_sector this scan used
   bool icp_budget_stop = false;   // the ICP loop stopped at the budget's deadline
   bool lm_budget_stop = false;    // the full solve's LM loop stopped at the budget's deadline
+                                  // (with full_lm_iterations 0: not started, see time_budget.hpp)
   bool lm_budget_cap = false;     // the full solve was limited to one LM iteration
   int keyscan_budget_cap = 0;     // keyscans the window could keep this scan (0: no cap)
   bool late = false;              // ms_total exceeded the budget

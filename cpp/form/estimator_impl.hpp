@@ -82,6 +82,11 @@ struct Estimator::Impl {
   double icp_end_ms = 0.0;           // elapsed time in the scan when the ICP loop ended
   double icp_floor_ms = 0.0;         // ... when it had run caps.min_icp_iterations (or ended)
   double solve_end_ms = 0.0;         // ... when the full solve ended
+  // The last full solve's first iteration (it includes the first linearization) and the
+  // matches it had: the budget predicts the next one from them.
+  double lm_first_ms = 0.0;
+  long lm_first_matches = 0;
+  bool full_solve_skipped = false;   // the last scan's full solve did not run (budget)
   RobustLoss robust;                         // kernel and the scales of the last solve
   std::vector<double> robust_planar, robust_point;  // scratch for the automatic scale
   AnchoredCovariance cov;  // of the last full solve's window (compute_covariance)

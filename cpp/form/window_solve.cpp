@@ -223,16 +223,39 @@ void Estimator::Impl::optimize(int k) {
                                                     : config.max_lm_iterations;
   stats.lm_budget_cap = lm_cap < config.max_lm_iterations;
   DenseSystem last;
+  long num_matches = 0;
+  for (const PairFactor* f : all.factors) num_matches += f->size();
+  // Budget: a first iteration predicted to end past the deadline is not started (the window
+  // is solved with this scan's matches at the next scan), but never on two scans in a row,
+  // so the poses are smoothed at least every other scan. While the window grows the first
+  // iteration alone outgrew a VLP-16's budget (measured: 2.5-5.4 ms of 8.2, README).
+  const double predicted_ms = lm_first_matches > 0 ? lm_first_ms * static_cast<double>(num_matches) /
+                                                         static_cast<double>(lm_first_matches)
+                                                   : 0.0;
+  const bool skip = budget_on() && !config.compute_covariance && !config.disable_smoothing &&
+                    !full_solve_skipped && predicted_ms > 0.0 && lm_out_of_time(predicted_ms);
+  full_solve_skipped = skip;
   auto t_lm = Clock::now();
+  double first_ms = -1.0;
   const auto out_of_time = [&](int) {
     const double iteration_ms = ms_since(t_lm);
     t_lm = Clock::now();
+    if (first_ms < 0) first_ms = iteration_ms;
     return lm_out_of_time(iteration_ms);
   };
-  const SolveReport full = solve(w, all, variable, lm_cap, config.compute_covariance ? &last : nullptr,
-                                 budget_on() ? std::function<bool(int)>(out_of_time) : std::function<bool(int)>());
+  SolveReport full;
+  if (!skip) {
+    full = solve(w, all, variable, lm_cap, config.compute_covariance ? &last : nullptr,
+                 budget_on() ? std::function<bool(int)>(out_of_time) : std::function<bool(int)>());
+    // A solve of one iteration asks no deadline: its time is the first iteration's.
+    if (first_ms < 0 && full.iterations == 1) first_ms = ms_since(t_lm);
+    if (first_ms >= 0) {
+      lm_first_ms = first_ms;
+      lm_first_matches = num_matches;
+    }
+  }
   stats.full_lm_iterations = full.iterations;
-  stats.lm_budget_stop = full.stopped;
+  stats.lm_budget_stop = full.stopped || skip;
   store(w);
   stats.ms_full += ms_since(t0);
   solve_end_ms = ms_since(scan_start);

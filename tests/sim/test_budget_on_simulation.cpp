@@ -17,6 +17,7 @@ namespace {
 struct BudgetRun {
   std::vector<double> errors;  // position error of each causal pose [m]
   int budget_stops = 0;
+  std::vector<char> solve_skipped;  // per scan: the full solve was not started
 };
 
 BudgetRun run(const Config& c) {
@@ -29,6 +30,8 @@ BudgetRun run(const Config& c) {
     const Pose X = est.register_scan(scan.scan, scan.stamp);
     out.errors.push_back((X.translation() - (origin_inv * scan.pose).translation()).norm());
     out.budget_stops += est.last_stats().icp_budget_stop ? 1 : 0;
+    const ScanStats& st = est.last_stats();
+    out.solve_skipped.push_back(i > 0 && st.full_lm_iterations == 0 && st.lm_budget_stop ? 1 : 0);
   }
   return out;
 }
@@ -41,10 +44,22 @@ TEST(BudgetOnSimulation, StartFromRestConvergesUnderATightBudget) {
   const BudgetRun a = run(full), b = run(tight);
   const double max_full = *std::max_element(a.errors.begin(), a.errors.end());
   const double max_tight = *std::max_element(b.errors.begin(), b.errors.end());
-  std::printf("8 scans: max position error full %.4f m, tiny budget %.4f m (%d scans stopped by the deadline)\n",
-              max_full, max_tight, b.budget_stops);
+  const long skips = std::count(b.solve_skipped.begin(), b.solve_skipped.end(), 1);
+  std::printf("8 scans: max position error full %.4f m, tiny budget %.4f m (%d ICP loops stopped by the deadline, %ld full solves not started)\n",
+              max_full, max_tight, b.budget_stops, skips);
   EXPECT_GT(b.budget_stops, 0);  // the deadline did act on the converged scans
   EXPECT_LT(max_tight, 0.05);
+  // Every full solve would end late: after the first one has been timed, every other one is
+  // not started, never two in a row (the window is smoothed at least every other scan).
+  int skipped = 0;
+  for (size_t i = 0; i < b.solve_skipped.size(); ++i) {
+    skipped += b.solve_skipped[i];
+    if (i > 0) {
+      EXPECT_FALSE(b.solve_skipped[i] && b.solve_skipped[i - 1]) << "scans " << i - 1 << " and " << i;
+    }
+  }
+  EXPECT_GE(skipped, 2);
+  EXPECT_EQ(std::count(a.solve_skipped.begin(), a.solve_skipped.end(), 1), 0);  // no budget, no skip
 }
 
 }  // namespace
