@@ -218,7 +218,7 @@ double total_cost(const Window& w, const std::vector<Pose>& poses, const Terms& 
 }
 
 SolveReport solve(Window& w, const Terms& terms, const std::vector<char>& variable, int max_iterations,
-                  DenseSystem* last, const std::function<bool(int)>& stop_after) {
+                  DenseSystem* last, const std::function<bool(int)>& stop_after, const DenseSystem* start) {
   SolveReport report;
   std::vector<int> var_slots;
   for (int s = 0; s < w.size(); ++s) {
@@ -234,7 +234,7 @@ SolveReport solve(Window& w, const Terms& terms, const std::vector<char>& variab
   const auto scale = [](const DenseSystem& s) { return s.factor_cost > 0.0 ? s.factor_cost : std::abs(s.cost); };
   double lambda = 1e-5;
   std::vector<Pose> trial = w.poses;
-  DenseSystem sys = linearize(w, terms);
+  DenseSystem sys = start != nullptr ? *start : linearize(w, terms);
   report.initial_cost = report.final_cost = sys.cost;
   Eigen::MatrixXd A(m, m);
   Eigen::VectorXd g(m);

@@ -97,8 +97,10 @@ struct SolveReport {
 // fixed. Updates window.poses in place. `last`, when given, receives the last Gauss-Newton
 // system built: at the final poses, or (after a converged or stopped last step) one step
 // before them. `stop_after`, when given, is asked after each accepted iteration (with the
-// number done) whether to end the solve there; the time budget's deadline uses it.
+// number done) whether to end the solve there; the time budget's deadline uses it. `start`,
+// when given, is linearize(window, terms) at the current poses, already built.
 SolveReport solve(Window& window, const Terms& terms, const std::vector<char>& variable, int max_iterations,
-                  DenseSystem* last = nullptr, const std::function<bool(int)>& stop_after = {});
+                  DenseSystem* last = nullptr, const std::function<bool(int)>& stop_after = {},
+                  const DenseSystem* start = nullptr);
 
 }  // namespace form

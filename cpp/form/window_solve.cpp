@@ -120,14 +120,23 @@ void Estimator::Impl::optimize(int k) {
   for (const PairFactor& f : factors) old_terms.factors.push_back(&f);
   if (!prior.empty()) old_terms.linear.push_back(&prior);
   LinearTerm cached;
+  DenseSystem old_system;
   auto t_cache = Clock::now();
   if (!config.disable_smoothing) {
-    const DenseSystem sys = linearize(w, old_terms);
+    old_system = linearize(w, old_terms);
     cached.scans = w.ids;
     cached.lin = w.poses;
-    cached.H = sys.H;
-    cached.b = sys.g;
+    cached.H = old_system.H;
+    cached.b = old_system.g;
   }
+  // Unless a linked sweep's curve passes through the newest pose, the old terms do not depend
+  // on it, and the full solve starts where they were linearized: its first system is theirs
+  // plus the new terms'.
+  const bool old_system_holds =
+      !config.disable_smoothing && std::none_of(w.links.begin(), w.links.end(), [&](const SweepLink& l) {
+        return l.next == kslot || l.next2 == kslot;
+      });
+  const RobustLoss old_robust = old_terms.robust;
   stats.ms_semilinear += ms_since(t_cache);
 
   const std::vector<Pose> smoothed = w.poses;
@@ -245,8 +254,24 @@ void Estimator::Impl::optimize(int k) {
   };
   SolveReport full;
   if (!skip) {
+    // The old terms' system is reused when their robust weights are the ones of this solve
+    // (the ICP loop re-estimates the scale from the newest matches).
+    const bool reuse = old_system_holds && old_robust.kernel == robust.kernel &&
+                       old_robust.planar_scale == robust.planar_scale && old_robust.point_scale == robust.point_scale;
+    DenseSystem start;
+    if (reuse) {
+      Terms fresh = all;
+      fresh.factors.assign(all.factors.end() - static_cast<long>(matches.factors.size()), all.factors.end());
+      fresh.linear.erase(fresh.linear.begin(), fresh.linear.begin() + (prior.empty() ? 0 : 1));
+      start = linearize(w, fresh);
+      start.H += old_system.H;
+      start.g += old_system.g;
+      start.cost += old_system.cost;
+      start.factor_cost += old_system.factor_cost;
+    }
     full = solve(w, all, variable, lm_cap, config.compute_covariance ? &last : nullptr,
-                 budget_on() ? std::function<bool(int)>(out_of_time) : std::function<bool(int)>());
+                 budget_on() ? std::function<bool(int)>(out_of_time) : std::function<bool(int)>(),
+                 reuse ? &start : nullptr);
     // A solve of one iteration asks no deadline: its time is the first iteration's.
     if (first_ms < 0 && full.iterations == 1) first_ms = ms_since(t_lm);
     if (first_ms >= 0) {
