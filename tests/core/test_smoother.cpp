@@ -173,6 +173,45 @@ TEST(Smoother, StopAfterEndsTheSolveEarly) {
   EXPECT_EQ(asked, (std::vector<int>{1}));
 }
 
+TEST(Smoother, StartFromASumOfPartsIsTheSameSolve) {
+  // The estimator starts the full solve from the old terms' system plus the new terms'
+  // (window_solve.cpp): linearization is additive over terms, so that start must give the
+  // solve from scratch up to rounding.
+  const Synthetic s(5, 1);
+  const std::vector<Pose> start = perturbed(s.truth, 2, 0.05, 0.3);
+  Terms terms, old_part, new_part;
+  terms.weight = old_part.weight = new_part.weight = 100;
+  for (size_t i = 0; i < s.factors.size(); ++i) {
+    terms.factors.push_back(&s.factors[i]);
+    (i % 2 == 0 ? old_part : new_part).factors.push_back(&s.factors[i]);
+  }
+  terms.linear.push_back(&s.first_prior);
+  old_part.linear.push_back(&s.first_prior);
+  const std::vector<char> all(5, 1);
+  Window scratch = s.window({0, 1, 2, 3, 4}, start);
+  const SolveReport plain = solve(scratch, terms, all, 50);
+
+  Window w = s.window({0, 1, 2, 3, 4}, start);
+  DenseSystem sum = linearize(w, old_part);
+  const DenseSystem added = linearize(w, new_part);
+  sum.H += added.H;
+  sum.g += added.g;
+  sum.cost += added.cost;
+  sum.factor_cost += added.factor_cost;
+  const SolveReport reused = solve(w, terms, all, 50, nullptr, {}, &sum);
+  EXPECT_EQ(reused.iterations, plain.iterations);
+  EXPECT_NEAR(reused.initial_cost, plain.initial_cost, 1e-9 * std::abs(plain.initial_cost));
+  for (int i = 0; i < 5; ++i) EXPECT_LT(local(w.poses[static_cast<size_t>(i)], scratch.poses[static_cast<size_t>(i)]).norm(), 1e-9);
+  // And the start is what the first step is taken from: half its gradient, a shorter first step.
+  Window half = s.window({0, 1, 2, 3, 4}, start);
+  DenseSystem wrong = linearize(half, terms);
+  wrong.g *= 0.5;
+  solve(half, terms, all, 1, nullptr, {}, &wrong);
+  Window one = s.window({0, 1, 2, 3, 4}, start);
+  solve(one, terms, all, 1);
+  EXPECT_LT(local(start[2], half.poses[2]).norm(), 0.75 * local(start[2], one.poses[2]).norm());
+}
+
 TEST(Smoother, FixedPosesStayFixed) {
   const Synthetic s(3, 4);
   const std::vector<Pose> start = perturbed(s.truth, 5, 0.02, 0.2);
