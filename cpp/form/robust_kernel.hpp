@@ -57,6 +57,7 @@ struct RobustLoss {
   double planar_scale = 1.0;  // c of the point-to-plane residuals (units of feature_sigma)
   double point_scale = 1.0;   // c of the point-to-point residuals (units of point_sigma)
   bool active() const { return kernel != RobustKernel::None; }
+  bool operator==(const RobustLoss&) const = default;
 };
 
 // Scale c that gives 95% efficiency on Gaussian residuals of unit variance: Huber 1.345,

@@ -81,6 +81,14 @@ struct DenseSystem {
   Eigen::VectorXd g;
   double cost = 0.0;
   double factor_cost = 0.0;  // the pair factors' part (>= 0; the linear terms' can be negative)
+  // Linearization is additive over terms: the system of two sets of terms at the same poses.
+  DenseSystem& operator+=(const DenseSystem& o) {
+    H += o.H;
+    g += o.g;
+    cost += o.cost;
+    factor_cost += o.factor_cost;
+    return *this;
+  }
 };
 DenseSystem linearize(const Window& window, const Terms& terms);
 double total_cost(const Window& window, const std::vector<Pose>& poses, const Terms& terms);

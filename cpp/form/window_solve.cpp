@@ -136,7 +136,6 @@ void Estimator::Impl::optimize(int k) {
       !config.disable_smoothing && std::none_of(w.links.begin(), w.links.end(), [&](const SweepLink& l) {
         return l.next == kslot || l.next2 == kslot;
       });
-  const RobustLoss old_robust = old_terms.robust;
   stats.ms_semilinear += ms_since(t_cache);
 
   const std::vector<Pose> smoothed = w.poses;
@@ -218,22 +217,28 @@ void Estimator::Impl::optimize(int k) {
   // Full nonlinear solve with every factor relinearized.
   w.links = std::move(links);
   const auto t0 = Clock::now();
-  // Filtering ablation: the other poses are fixed, so their factors are constant.
-  Terms all = config.disable_smoothing ? make_terms() : old_terms;
-  all.robust = robust;  // the scale from the newest matches, for every factor
-  for (const PairFactor& f : matches.factors) all.factors.push_back(&f);
-  if (!prediction.empty()) all.linear.push_back(&prediction);
+  // The terms this scan adds: its matches, its prediction, the velocity prior.
+  Terms added = make_terms();
+  added.robust = robust;  // the scale from the newest matches, for every factor
+  for (const PairFactor& f : matches.factors) added.factors.push_back(&f);
+  if (!prediction.empty()) added.linear.push_back(&prediction);
   std::vector<LinearTerm> smoothness;
   if (config.velocity_prior_scale > 0 && !config.disable_smoothing) {
     smoothness = window_velocity_prior(motion_history(w.poses), config.velocity_prior_scale);
-    for (const LinearTerm& t : smoothness) all.linear.push_back(&t);
+    for (const LinearTerm& t : smoothness) added.linear.push_back(&t);
   }
+  // Filtering ablation: the other poses are fixed, so their factors are constant.
+  Terms all = config.disable_smoothing ? make_terms() : old_terms;
+  all.robust = robust;
+  all.factors.insert(all.factors.end(), added.factors.begin(), added.factors.end());
+  all.linear.insert(all.linear.end(), added.linear.begin(), added.linear.end());
   const int lm_cap = caps.max_full_lm_iterations > 0 ? std::min(caps.max_full_lm_iterations, config.max_lm_iterations)
                                                     : config.max_lm_iterations;
   stats.lm_budget_cap = lm_cap < config.max_lm_iterations;
   DenseSystem last;
   long num_matches = 0;
-  for (const PairFactor* f : all.factors) num_matches += f->size();
+  if (budget_on())
+    for (const PairFactor* f : all.factors) num_matches += f->size();
   // Budget: a first iteration predicted to end past the deadline is not started (the window
   // is solved with this scan's matches at the next scan), but never on two scans in a row,
   // so the poses are smoothed at least every other scan. While the window grows the first
@@ -256,18 +261,11 @@ void Estimator::Impl::optimize(int k) {
   if (!skip) {
     // The old terms' system is reused when their robust weights are the ones of this solve
     // (the ICP loop re-estimates the scale from the newest matches).
-    const bool reuse = old_system_holds && old_robust.kernel == robust.kernel &&
-                       old_robust.planar_scale == robust.planar_scale && old_robust.point_scale == robust.point_scale;
+    const bool reuse = old_system_holds && old_terms.robust == robust;
     DenseSystem start;
     if (reuse) {
-      Terms fresh = all;
-      fresh.factors.assign(all.factors.end() - static_cast<long>(matches.factors.size()), all.factors.end());
-      fresh.linear.erase(fresh.linear.begin(), fresh.linear.begin() + (prior.empty() ? 0 : 1));
-      start = linearize(w, fresh);
-      start.H += old_system.H;
-      start.g += old_system.g;
-      start.cost += old_system.cost;
-      start.factor_cost += old_system.factor_cost;
+      start = linearize(w, added);
+      start += old_system;
     }
     full = solve(w, all, variable, lm_cap, config.compute_covariance ? &last : nullptr,
                  budget_on() ? std::function<bool(int)>(out_of_time) : std::function<bool(int)>(),

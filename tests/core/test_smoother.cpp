@@ -193,11 +193,7 @@ TEST(Smoother, StartFromASumOfPartsIsTheSameSolve) {
 
   Window w = s.window({0, 1, 2, 3, 4}, start);
   DenseSystem sum = linearize(w, old_part);
-  const DenseSystem added = linearize(w, new_part);
-  sum.H += added.H;
-  sum.g += added.g;
-  sum.cost += added.cost;
-  sum.factor_cost += added.factor_cost;
+  sum += linearize(w, new_part);
   const SolveReport reused = solve(w, terms, all, 50, nullptr, {}, &sum);
   EXPECT_EQ(reused.iterations, plain.iterations);
   EXPECT_NEAR(reused.initial_cost, plain.initial_cost, 1e-9 * std::abs(plain.initial_cost));
