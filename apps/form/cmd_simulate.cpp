@@ -20,8 +20,11 @@ std::string join(const std::vector<std::string>& names) { return fmt::format("{}
 
 // form_sim.txt: YAML `key: value` lines, enough for a reader to rebuild the rows x cols grid:
 // a point's row is its beam (elevation_deg, row 0 = top), its column
-// round(azimuth / 360 deg * cols) mod cols with the azimuth counter-clockwise from +x, and
-// its time after the sweep start column / (cols * rate_hz) (0 when distortion is false).
+// round(spin * (azimuth - start_azimuth_deg) / 360 deg * cols) mod cols (spin +1
+// counter-clockwise, -1 clockwise), and its time after the sweep start
+// column / (cols * rate_hz) (0 when distortion is false). Our reader takes only rows, cols,
+// elevations and distortion from it and infers spin and start from the points, as it must
+// for any KITTI folder.
 void write_metadata(const std::string& path, const sim::Simulator& sim) {
   const sim::SimOptions& o = sim.options();
   const sim::SensorModel& m = sim.sensor();
@@ -34,7 +37,9 @@ void write_metadata(const std::string& path, const sim::Simulator& sim) {
   out << fmt::format("distortion: {}\nnoise: {}\n", o.distortion, o.noise);
   if (o.moving_objects > 0) out << fmt::format("moving_objects: {}\n", o.moving_objects);
   if (o.outlier_rate >= 0.0) out << fmt::format("outlier_rate: {}\n", o.outlier_rate);
-  out << "spin: counter-clockwise  # azimuth grows with the column; column 0 looks along +x\n";
+  out << (o.clockwise ? "spin: clockwise  # azimuth falls with the column\n"
+                       : "spin: counter-clockwise  # azimuth grows with the column\n");
+  out << fmt::format("start_azimuth_deg: {}  # azimuth of column 0, counter-clockwise from +x\n", o.start_azimuth_deg);
   out << "point_time: column  # column / (cols * rate_hz) after the sweep start; 0 without distortion\n";
   out << "poses: sensor  # poses.txt / ground_truth.tum: world_T_sensor at each sweep start, first = identity\n";
   out << fmt::format("elevation_deg: [{}]\n", fmt::join(m.elevation_deg, ", "));
@@ -90,6 +95,11 @@ void add_simulate_command(CLI::App& app) {
   cmd->add_option("--outlier-rate", options->outlier_rate,
                   "Probability in [0, 0.5] that a return gets a random, too short range (negative = the sensor's "
                   "default, 0.001); ignored with --no-noise")
+      ->capture_default_str();
+  cmd->add_flag("--clockwise", options->clockwise,
+                "The head turns clockwise seen from above (as Velodyne and Ouster heads do); default counter-clockwise");
+  cmd->add_option("--start-azimuth", options->start_azimuth_deg,
+                  "Azimuth of the sweep's first column [deg, counter-clockwise from +x, in [-360, 360]]")
       ->capture_default_str();
   cmd->add_option("-o,--out", *out_dir, "Output folder (created)")->required();
   cmd->add_option("--progress", *progress, "Print a progress line every N scans (0 = never)")->capture_default_str();

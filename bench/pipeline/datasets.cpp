@@ -40,6 +40,8 @@ sim::SimOptions sim_options(const DatasetSpec& spec) {
   o.distortion = spec.distortion;
   o.moving_objects = spec.moving_objects;
   o.outlier_rate = spec.outlier_rate;
+  o.clockwise = spec.clockwise;
+  o.start_azimuth_deg = spec.start_azimuth_deg;
   return o;
 }
 
@@ -53,6 +55,9 @@ class SimFeed : public Feed {
                                m.rows, m.cols, n_, spec.seed, spec.distortion ? "" : ", no distortion");
     if (spec.moving_objects > 0) description_ += fmt::format(", {} moving objects", spec.moving_objects);
     if (spec.outlier_rate >= 0.0) description_ += fmt::format(", outlier rate {}", spec.outlier_rate);
+    if (spec.clockwise || spec.start_azimuth_deg != 0.0)
+      description_ += fmt::format(", {} from {} deg", spec.clockwise ? "clockwise" : "counter-clockwise",
+                                  spec.start_azimuth_deg);
   }
   std::optional<BenchScan> next() override {
     if (next_ >= n_) return std::nullopt;
@@ -165,6 +170,10 @@ void apply_option(DatasetSpec& d, const std::string& dataset, const std::string&
     d.duration_s = number_option<double>(dataset, option, option.substr(0, option.size() - 1));
   } else if (option == "nodistortion") {
     d.distortion = false;
+  } else if (option == "cw") {
+    d.clockwise = true;
+  } else if (key == "start" && eq != std::string::npos) {
+    d.start_azimuth_deg = number_option<double>(dataset, option, value);
   } else if (key == "objects" && eq != std::string::npos) {
     d.moving_objects = number_option<int>(dataset, option, value);
   } else if (key == "outliers" && eq != std::string::npos) {
@@ -175,7 +184,7 @@ void apply_option(DatasetSpec& d, const std::string& dataset, const std::string&
     d.cols = number_option<int>(dataset, option, value);
   } else {
     throw form::Error("dataset '" + dataset + "': unknown option '" + option +
-                      "' (options: <seconds>s, nodistortion, objects=N, outliers=P, seed=N, cols=N)");
+                      "' (options: <seconds>s, nodistortion, cw, start=DEG, objects=N, outliers=P, seed=N, cols=N)");
   }
 }
 

@@ -31,6 +31,8 @@ struct DatasetSpec {
   bool distortion = true;     // each column fired at its own time
   int moving_objects = 0;     // moving clutter
   double outlier_rate = -1.0; // < 0 = the sensor's default
+  bool clockwise = false;     // head rotation seen from above
+  double start_azimuth_deg = 0.0;
   std::string path;
 };
 
@@ -39,7 +41,8 @@ std::vector<DatasetSpec> known_datasets();
 // "kitti,sim-vlp16" -> specs; "all" = every known dataset. Besides the known names, a
 // simulated spec "sim:SCENE/SENSOR/MOTION[:OPTION]..." (10 s by default) and a known simulated
 // name with options ("sim-hdl64:nodistortion"). Options: "15s" (duration), "nodistortion",
-// "objects=N", "outliers=P", "seed=N", "cols=N". Throws form::Error on an unknown name or option.
+// "cw" (clockwise head), "start=DEG" (first column's azimuth), "objects=N", "outliers=P",
+// "seed=N", "cols=N". Throws form::Error on an unknown name or option.
 std::vector<DatasetSpec> parse_datasets(const std::string& list);
 // One entry of that list.
 DatasetSpec parse_dataset(const std::string& name);

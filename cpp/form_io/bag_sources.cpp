@@ -125,7 +125,11 @@ class BagScanSource : public ScanSource {
     if (!reader_->next(m)) return std::nullopt;
     const PointCloud2 cloud = m.encoding == MessageEncoding::Cdr ? decode_cdr_pointcloud2(m.data, m.size, m.origin)
                                                                  : decode_ros1_pointcloud2(m.data, m.size, m.origin);
-    Frame frame = make_frame(to_raw_cloud(cloud, m.origin), organize_, index_++);
+    RawCloud raw = to_raw_cloud(cloud, m.origin);
+    const bool unorganized = raw.cols <= 0 && raw.column.empty();
+    Frame frame = make_frame(std::move(raw), organize_, index_++);
+    // Columns inferred from the first sweep hold for the recording, so every scan has one grid.
+    if (unorganized && organize_.cols <= 0) organize_.cols = frame.scan.cols;
     frame.origin = m.origin;
     return frame;
   }

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "form/error.hpp"
+#include "form_io/organize.hpp"
 
 namespace form::io {
 namespace {
@@ -34,6 +35,7 @@ class FileSequenceSource : public ScanSource {
     rate_ = options.rate_hz > 0 ? options.rate_hz : rate_from_stamps(seq_.stamps);
     if (!(rate_ > 0)) rate_ = 10.0;
     organize_ = organize_options(options, rate_);
+    if (organize_.rows <= 0) organize_.rows = scanlines_from_sample();
     try {
       first_ = read(0);  // fails early on an unreadable first file
     } catch (const EmptyScan&) {
@@ -77,7 +79,34 @@ class FileSequenceSource : public ScanSource {
     const bool absolute_times = !cloud.time.empty() && std::isfinite(cloud.time.front()) && cloud.time.front() > 1e5;
     if (!seq_.stamps.empty()) cloud.stamp = seq_.stamps[i];
     else if (!absolute_times) cloud.stamp = static_cast<double>(i) / rate_;
-    return make_frame(std::move(cloud), organize_, static_cast<int>(i));
+    const bool unorganized = cloud.cols <= 0 && cloud.column.empty();
+    Frame frame = make_frame(std::move(cloud), organize_, static_cast<int>(i));
+    // Columns inferred from the first scan read hold for the sequence: one grid for all.
+    if (unorganized && organize_.cols <= 0) organize_.cols = frame.scan.cols;
+    return frame;
+  }
+
+  // Without rings, an organized layout or a beam table, the scanlines are recovered from each
+  // cloud, and a top beam that saw only sky that sweep is missing: its scan would have one row
+  // less than the others and be skipped. The most scanlines found in up to 8 files spread
+  // over the sequence fix the row count; missing ones then become empty rows. 0 when the
+  // files carry their rows (or none could be read: read() reports it).
+  int scanlines_from_sample() {
+    const size_t n = seq_.files.size(), samples = std::min<size_t>(8, n);
+    int rows = 0;
+    for (size_t k = 0; k < samples; ++k) {
+      const size_t i = samples == 1 ? 0 : k * (n - 1) / (samples - 1);
+      try {
+        RawCloud cloud = seq_.read(seq_.files[i]);
+        if (!cloud.ring.empty() || cloud.rows > 0 || !cloud.beam_elevation.empty()) return 0;
+        normalize_times(cloud);
+        if (count_usable_points(cloud, organize_) == 0) continue;
+        rows = std::max(rows, organize(cloud, organize_).rows);
+      } catch (const form::Error&) {
+        // An unreadable or bad file is reported when the run reaches it.
+      }
+    }
+    return rows;
   }
 
   FileSequence seq_;

@@ -8,6 +8,7 @@
 
 #include "form/error.hpp"
 #include "form_io/azimuth.hpp"
+#include "form_io/column_binning.hpp"
 
 namespace form::io {
 namespace {
@@ -324,7 +325,12 @@ form::Scan organize(const RawCloud& cloud, const OrganizeOptions& options) {
     }
   }
   if (need_azimuth) {
-    if (cols <= 0) {
+    std::vector<double> az(n, 0.0);
+    for (size_t i = 0; i < n; ++i) {
+      if (keep[i]) az[i] = azimuth(cloud.xyz[i]);
+    }
+    if (cols <= 0) cols = columns_from_azimuth_step(az, per_row, spin);
+    if (cols <= 0) {  // too few returns to see the firing step
       std::vector<double> sizes;
       for (const auto& r : per_row) {
         if (!r.empty()) sizes.push_back(static_cast<double>(r.size()));
@@ -333,15 +339,7 @@ form::Scan organize(const RawCloud& cloud, const OrganizeOptions& options) {
       std::nth_element(sizes.begin(), sizes.begin() + static_cast<long>(sizes.size() / 2), sizes.end());
       cols = infer_columns(sizes[sizes.size() / 2]);
     }
-    // The first point sits in the middle of column 0, so points spaced one column apart never
-    // straddle a bin edge.
-    Spin bins = spin;
-    bins.start -= spin.direction * kPi / cols;
-    for (size_t i = 0; i < n; ++i) {
-      if (!keep[i]) continue;
-      const double a = bins.relative(azimuth(cloud.xyz[i]));
-      col[i] = std::min(cols - 1, static_cast<int>(a / kTwoPi * cols));
-    }
+    bin_columns(az, per_row, spin, cols, col);
   }
   if (cols > 65536 || static_cast<size_t>(rows) * static_cast<size_t>(cols) > (size_t{1} << 24)) {
     fail(cloud, "implausible grid " + std::to_string(rows) + " x " + std::to_string(cols));

@@ -9,9 +9,10 @@
 // empty ones go where the elevation gaps are too wide, else above the top), else by clustering
 // elevations.
 // Columns: from cloud.column when given; else the rank in the scanline when every scanline holds
-// exactly `cols` points; else azimuth bins, col = round(az_from_sweep_start / 2pi * cols), with
-// the spin direction voted by the data and the sweep start at the earliest scanline start (the
-// first stored point of each row, confirmed by a second row) or at the earliest point time.
+// exactly `cols` points; else azimuth bins (column_binning.hpp: one column per firing, from the
+// median azimuth step; each scanline centred in its cells), with the spin direction voted by
+// the data and the sweep start at the earliest scanline start (the first stored point of each
+// row, confirmed by a second row) or at the earliest point time.
 // A cell hit twice keeps the closest point. Cells without a return stay invalid.
 // Times: from cloud.time when given, else the azimuth fraction of the sweep period (1 / rate).
 #include <Eigen/Core>
@@ -24,7 +25,7 @@ namespace form::io {
 
 struct OrganizeOptions {
   int rows = 0;            // 0 = from the cloud, else inferred
-  int cols = 0;            // 0 = from the cloud, else inferred (see infer_columns)
+  int cols = 0;            // 0 = from the cloud, else inferred (column_binning.hpp)
   double rate_hz = 10.0;   // sweep rate, for per-point times taken from the azimuth
   double min_range = 0.0;  // points closer than this [m] become invalid cells (0 = no limit)
   double max_range = 0.0;  // points farther than this [m] become invalid cells (0 = no limit)
@@ -55,8 +56,9 @@ std::vector<int> rings_from_azimuth_wraps(const std::vector<Eigen::Vector3f>& xy
 // rows - 1 widest elevation gaps; else at every gap wider than 0.25 degrees. Invalid points get -1.
 std::vector<int> rings_from_elevation(const std::vector<Eigen::Vector3f>& xyz, int rows = 0);
 
-// Columns for a scanline with `median_points_per_ring` returns: the next power of two when it is
-// within 25 % of the median (KITTI HDL-64E: 2048), else the median rounded up to a multiple of 256.
+// Columns for a scanline with `median_points_per_ring` returns, when a sweep has too few returns
+// to see its firing step (column_binning.hpp): the next power of two when it is within 25 % of
+// the median, else the median rounded up to a multiple of 256.
 int infer_columns(double median_points_per_ring);
 
 }  // namespace form::io

@@ -7,6 +7,7 @@
 
 #include "form/error.hpp"
 #include "form_io/azimuth.hpp"
+#include "form_io/column_binning.hpp"
 #include "form_io/pcap_file.hpp"
 #include "form_io/velodyne_model.hpp"
 
@@ -14,11 +15,6 @@ namespace form::io {
 namespace {
 
 constexpr size_t kPacketSize = 1206;
-
-double median_of(std::vector<double> v) {
-  std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
-  return v[v.size() / 2];
-}
 
 std::uint16_t le16(const std::uint8_t* p) { return static_cast<std::uint16_t>(p[0] | (p[1] << 8)); }
 std::uint32_t le32(const std::uint8_t* p) {
@@ -199,24 +195,25 @@ class VelodynePcapSource : public ScanSource {
   }
 
   Frame emit(Rotation r) {
-    if (cols_ <= 0) {
-      // Columns from the firing rate: 360 deg over the median azimuth step between firings.
-      std::vector<double> az = r.azimuth;
-      std::sort(az.begin(), az.end());
-      az.erase(std::unique(az.begin(), az.end()), az.end());
-      std::vector<double> steps;
-      for (size_t i = 1; i < az.size(); ++i) steps.push_back(az[i] - az[i - 1]);
-      const double step = steps.empty() ? 0.2 : median_of(steps);
-      cols_ = infer_columns(step > 0 ? 360.0 / step : 1800.0);
+    // Each laser's firings by azimuth (clockwise from +x, from 0 where the rotation starts).
+    std::vector<double> az(r.azimuth.size());
+    std::vector<std::vector<size_t>> per_laser(static_cast<size_t>(beams_.lasers));
+    for (size_t i = 0; i < r.azimuth.size(); ++i) {
+      az[i] = r.azimuth[i] * kPi / 180.0;
+      per_laser[static_cast<size_t>(r.cloud.ring[i])].push_back(i);
     }
+    const Spin spin;  // azimuths already run forward from 0
+    if (cols_ <= 0) cols_ = columns_from_azimuth_step(az, per_laser, spin);
+    if (cols_ <= 0) cols_ = 1800;  // too few returns to tell: the VLP-16's 10 Hz grid
+    std::vector<int> column(r.azimuth.size(), 0);
+    bin_columns(az, per_laser, spin, cols_, column);
     RawCloud& c = r.cloud;
     c.rows = beams_.lasers;
     c.cols = cols_;
     c.stamp = r.pcap_base + r.first_us * 1e-6;
-    c.column.resize(r.azimuth.size());
+    c.column = std::move(column);
     c.time.resize(r.azimuth.size());
     for (size_t i = 0; i < r.azimuth.size(); ++i) {
-      c.column[i] = std::min(cols_ - 1, static_cast<int>(r.azimuth[i] / 360.0 * cols_));
       c.time[i] = (r.time_us[i] - r.first_us) * 1e-6;
     }
     OrganizeOptions o = organize_options(options_, 10.0);

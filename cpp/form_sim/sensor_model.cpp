@@ -40,7 +40,8 @@ Eigen::Vector3d SensorModel::direction(int row, int col) const {
 }
 
 double SensorModel::azimuth(int row, int col) const {
-  return 2.0 * std::numbers::pi * col / cols + azimuth_offset_deg[static_cast<size_t>(row)] * kDeg;
+  return start_azimuth_deg * kDeg + spin * 2.0 * std::numbers::pi * col / cols +
+         azimuth_offset_deg[static_cast<size_t>(row)] * kDeg;
 }
 
 std::vector<std::string> sensor_names() { return {"vlp16", "hdl64", "os1-64", "os0-128", "pandarxt32"}; }

@@ -3,9 +3,11 @@
 //
 // Conventions: row 0 is the highest beam and rows descend in elevation (a driver's
 // interleaved firing order is not reproduced: rows are sorted). Columns are in firing
-// order; the head spins counter-clockwise seen from above, column c points at azimuth
-// 2 pi c / cols (+ the row's azimuth offset), column 0 along +x (forward), and is fired at
-// c / cols of the sweep period after the sweep start. A beam's unit direction in the
+// order; by default the head spins counter-clockwise seen from above, column c points at
+// azimuth 2 pi c / cols (+ the row's azimuth offset), column 0 along +x (forward), and is
+// fired at c / cols of the sweep period after the sweep start. `spin` = -1 turns clockwise
+// (as Velodyne and Ouster heads do) and `start_azimuth_deg` moves column 0, so the readers'
+// inference of spin direction and sweep start is exercised end to end. A beam's unit direction in the
 // sensor frame is (cos e cos a, cos e sin a, sin e).
 #include <Eigen/Core>
 #include <string>
@@ -25,6 +27,8 @@ struct SensorModel {
   double range_sigma = 0.015;               // Gaussian range noise [m]
   double dropout = 0.01;                    // probability a return is lost
   double outlier = 0.001;                   // probability a return has a random range
+  int spin = 1;                             // +1 counter-clockwise seen from above, -1 clockwise
+  double start_azimuth_deg = 0.0;           // azimuth of column 0
 
   // Unit direction of beam (row, col) in the sensor frame.
   Eigen::Vector3d direction(int row, int col) const;

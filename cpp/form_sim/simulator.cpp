@@ -40,6 +40,10 @@ Simulator::Simulator(const SimOptions& options) : options_(options) {
     throw form::Error("sim: outlier_rate must be < 0 (sensor default) or in [0, 0.5], got " +
                       std::to_string(options.outlier_rate));
   if (options.outlier_rate >= 0.0) sensor_.outlier = options.outlier_rate;
+  if (!(std::abs(options.start_azimuth_deg) <= 360.0))
+    throw form::Error("sim: start_azimuth_deg must be in [-360, 360], got " + std::to_string(options.start_azimuth_deg));
+  sensor_.spin = options.clockwise ? -1 : 1;
+  sensor_.start_azimuth_deg = options.start_azimuth_deg;
   sensor_.rate_hz = options.rate_hz;
 
   Rng terrain_rng(options.seed, 0x7465727261696eULL);  // "terrain"

@@ -40,6 +40,10 @@ struct SimOptions {
   int moving_objects = 0;
   // Probability that a return has a random (too short) range; < 0 = the sensor's default.
   double outlier_rate = -1.0;
+  // Head rotation: false = counter-clockwise seen from above (default), true = clockwise;
+  // and the azimuth of the sweep's first column [deg, in [-360, 360]].
+  bool clockwise = false;
+  double start_azimuth_deg = 0.0;
 };
 
 struct SimScan {

@@ -24,11 +24,12 @@ void bind_sim(pyb::module_& m) {
 
   pyb::class_<Simulator>(m, "Simulator",
                          "Simulator(scene='urban', sensor='hdl64', motion='car', duration=30.0, rate_hz=10.0, seed=1,\n"
-                         "distortion=True, noise=True, cols=0, moving_objects=0, outlier_rate=-1.0): same options, same scans (as `form simulate`).\n"
+                         "distortion=True, noise=True, cols=0, moving_objects=0, outlier_rate=-1.0,\n"
+                         "clockwise=False, start_azimuth_deg=0.0): same options, same scans (as `form simulate`).\n"
                          "Index or iterate it for form.SimScan objects.")
       .def(pyb::init([](const std::string& scene, const std::string& sensor, const std::string& motion, double duration,
                         double rate_hz, std::uint64_t seed, bool distortion, bool noise, int cols, int moving_objects,
-                        double outlier_rate) {
+                        double outlier_rate, bool clockwise, double start_azimuth_deg) {
              sim::SimOptions o;
              o.scene = scene;
              o.sensor = sensor;
@@ -41,12 +42,14 @@ void bind_sim(pyb::module_& m) {
              o.cols = cols;
              o.moving_objects = moving_objects;
              o.outlier_rate = outlier_rate;
+             o.clockwise = clockwise;
+             o.start_azimuth_deg = start_azimuth_deg;
              return Simulator(o);
            }),
            pyb::arg("scene") = "urban", pyb::arg("sensor") = "hdl64", pyb::arg("motion") = "car",
            pyb::arg("duration") = 30.0, pyb::arg("rate_hz") = 10.0, pyb::arg("seed") = 1, pyb::arg("distortion") = true,
            pyb::arg("noise") = true, pyb::arg("cols") = 0, pyb::arg("moving_objects") = 0,
-           pyb::arg("outlier_rate") = -1.0)
+           pyb::arg("outlier_rate") = -1.0, pyb::arg("clockwise") = false, pyb::arg("start_azimuth_deg") = 0.0)
       .def_property_readonly("num_scans", &Simulator::num_scans)
       .def("__len__", &Simulator::num_scans)
       .def("scan", &Simulator::scan, pyb::arg("index"), pyb::call_guard<pyb::gil_scoped_release>())

@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 
+#include "form/scan.hpp"
 #include "form_io/pointcloud2.hpp"
 #include "form_io/scan_source.hpp"
 
@@ -52,6 +53,14 @@ enum class Layout { Ouster, Velodyne, Hesai, Xyz, OusterColumnMajor };
 //  Xyz: unorganized row-major, x, y, z only (16-byte points).
 //  OusterColumnMajor: Ouster fields in one row (height 1), column by column, ring u8 @26.
 Cloud make_cloud(Layout layout, int rows, int cols, std::uint32_t sec, std::uint32_t nsec, Expected* expected);
+
+// A real sweep (an organized scan: row 0 = top beam, columns in firing order, per-point times
+// after the sweep start at `stamp`) in `layout`, as that driver would publish it: Ouster
+// organized with t [ns] from the sweep start; Velodyne column-major in the interleaved firing
+// order with time [s] relative to the sweep end (header = stamp + period, dropped returns
+// omitted); Hesai with absolute timestamps; Xyz row-major without times or rings;
+// OusterColumnMajor column by column in one row. Ring numbers as in make_cloud.
+Cloud sweep_cloud(Layout layout, const form::Scan& scan, double stamp, double period);
 
 // Serializations of a Cloud as ROS 1 and as CDR (little-endian, with encapsulation header).
 std::vector<std::uint8_t> encode_ros1(const Cloud& cloud);

@@ -168,6 +168,105 @@ Cloud make_cloud(Layout layout, int rows, int cols, std::uint32_t sec, std::uint
   return c;
 }
 
+Cloud sweep_cloud(Layout layout, const form::Scan& scan, double stamp, double period) {
+  const int rows = scan.rows, cols = scan.cols;
+  const bool velo = layout == Layout::Velodyne;
+  const double header = velo ? stamp + period : stamp;
+  Cloud c;
+  c.sec = static_cast<std::uint32_t>(std::floor(header));
+  c.nsec = static_cast<std::uint32_t>(std::llround((header - std::floor(header)) * 1e9));
+  if (c.nsec >= 1000000000u) {
+    ++c.sec;
+    c.nsec -= 1000000000u;
+  }
+  auto cell = [&](int g, int col) { return static_cast<std::size_t>(g) * cols + col; };
+  auto append = [&](std::size_t step) {
+    const std::size_t at = c.data.size();
+    c.data.resize(at + step, 0);
+    return at;
+  };
+  if (layout == Layout::Ouster || layout == Layout::OusterColumnMajor) {
+    const bool organized = layout == Layout::Ouster;
+    c.height = organized ? static_cast<std::uint32_t>(rows) : 1u;
+    c.width = static_cast<std::uint32_t>(organized ? cols : rows * cols);
+    c.point_step = 48;
+    c.fields = {field("x", 0, io::kFloat32),  field("y", 4, io::kFloat32),       field("z", 8, io::kFloat32),
+                field("intensity", 16, io::kFloat32), field("t", 20, io::kUint32), field("reflectivity", 24, io::kUint16),
+                field("ring", 26, organized ? io::kUint16 : io::kUint8), field("ambient", 28, io::kUint16),
+                field("range", 32, io::kUint32)};
+    for (int i = 0; i < rows * cols; ++i) {
+      const int g = organized ? i / cols : i % rows;
+      const int col = organized ? i % cols : i / rows;
+      const std::size_t at = append(48);
+      const std::size_t k = cell(g, col);
+      // The sensor reports the column's time for every cell, a return or not.
+      const double t = scan.times.empty() ? 0.0 : scan.times[k];
+      store(c.data, at + 20, static_cast<std::uint32_t>(std::llround(std::max(0.0, t) * 1e9)));
+      if (organized) store(c.data, at + 26, static_cast<std::uint16_t>(g));
+      else store(c.data, at + 26, static_cast<std::uint8_t>(g));
+      if (!scan.valid[k]) continue;  // no return: zero point and range
+      const Eigen::Vector3f& p = scan.points[k];
+      store(c.data, at, p.x());
+      store(c.data, at + 4, p.y());
+      store(c.data, at + 8, p.z());
+      store(c.data, at + 16, 100.0f);
+      store(c.data, at + 32, static_cast<std::uint32_t>(p.norm() * 1000));
+    }
+  } else if (velo || layout == Layout::Hesai) {
+    c.point_step = velo ? 22 : 48;
+    if (velo) {
+      c.fields = {field("x", 0, io::kFloat32), field("y", 4, io::kFloat32), field("z", 8, io::kFloat32),
+                  field("intensity", 12, io::kFloat32), field("ring", 16, io::kUint16), field("time", 18, io::kFloat32)};
+    } else {
+      c.fields = {field("x", 0, io::kFloat32), field("y", 4, io::kFloat32), field("z", 8, io::kFloat32),
+                  field("intensity", 16, io::kFloat32), field("timestamp", 24, io::kFloat64), field("ring", 32, io::kUint16)};
+    }
+    for (int col = 0; col < cols; ++col) {
+      for (int k = 0; k < rows; ++k) {
+        // Velodyne fires its lasers interleaved (0, rows/2, 1, rows/2 + 1, ...; ring 0 lowest).
+        const int ring = velo && rows % 2 == 0 ? (k % 2 == 0 ? k / 2 : rows / 2 + k / 2) : k;
+        const int g = rows - 1 - ring;
+        const std::size_t i = cell(g, col);
+        if (!scan.valid[i]) continue;
+        const Eigen::Vector3f& p = scan.points[i];
+        const double t = scan.times.empty() ? 0.0 : scan.times[i];
+        const std::size_t at = append(c.point_step);
+        store(c.data, at, p.x());
+        store(c.data, at + 4, p.y());
+        store(c.data, at + 8, p.z());
+        if (velo) {
+          store(c.data, at + 12, 50.0f);
+          store(c.data, at + 16, static_cast<std::uint16_t>(ring));
+          store(c.data, at + 18, static_cast<float>(t - period));
+        } else {
+          store(c.data, at + 16, 60.0f);
+          store(c.data, at + 24, stamp + t);
+          store(c.data, at + 32, static_cast<std::uint16_t>(ring));
+        }
+      }
+    }
+    c.width = static_cast<std::uint32_t>(c.data.size() / c.point_step);
+    c.is_dense = true;
+  } else {
+    c.point_step = 16;
+    c.fields = {field("x", 0, io::kFloat32), field("y", 4, io::kFloat32), field("z", 8, io::kFloat32)};
+    for (int g = 0; g < rows; ++g) {
+      for (int col = 0; col < cols; ++col) {
+        const std::size_t i = cell(g, col);
+        if (!scan.valid[i]) continue;
+        const std::size_t at = append(16);
+        store(c.data, at, scan.points[i].x());
+        store(c.data, at + 4, scan.points[i].y());
+        store(c.data, at + 8, scan.points[i].z());
+      }
+    }
+    c.width = static_cast<std::uint32_t>(c.data.size() / c.point_step);
+    c.is_dense = true;
+  }
+  c.row_step = c.width * c.point_step;
+  return c;
+}
+
 std::vector<std::uint8_t> encode_ros1(const Cloud& c) {
   Bytes b;
   b.u32(0);  // seq

@@ -22,7 +22,9 @@ TEST(KittiRealPcd, SixtyFourRingsInEveryFrame) {
   size_t min_valid = SIZE_MAX, max_valid = 0;
   while (auto frame = source->next()) {
     EXPECT_EQ(frame->scan.rows, 64) << frame->origin;
-    EXPECT_EQ(frame->scan.cols, 2048) << frame->origin;
+    // One column per firing: 0.18 degree steps (a scanline holds up to ~1995 returns), the
+    // same grid for every frame.
+    EXPECT_EQ(frame->scan.cols, 2000) << frame->origin;
     EXPECT_NEAR(frame->stamp, 0.1 * frame->index, 1e-9);
     // Every row holds a full ring (the dropped points are few), and row 0 is the top one.
     const form::Scan& s = frame->scan;

@@ -364,6 +364,7 @@ TEST(Organize, NormalizeTimes) {
   EXPECT_NEAR(end.time[1], 0.08, 1e-9);
 }
 
+// The fallback when a sweep has too few returns to see its firing step (column_binning.hpp).
 TEST(Organize, InferColumns) {
   EXPECT_EQ(form::io::infer_columns(1024), 1024);
   EXPECT_EQ(form::io::infer_columns(1900), 2048);

@@ -62,7 +62,7 @@ TEST(VelodynePcap, Vlp16Rotations) {
   EXPECT_GE(s.frames, 50);
   EXPECT_LE(s.frames, 52);
   EXPECT_EQ(s.rows, 16);
-  EXPECT_EQ(s.cols, 1024);  // ~911 firings a turn at 20 Hz
+  EXPECT_EQ(s.cols, 905);  // one column per firing: ~0.398 degree steps at 20 Hz
   EXPECT_GT(s.min_points, 8000);
   EXPECT_LE(s.max_points, 16 * 1024);
   EXPECT_GT(s.min_range, 0.3);

@@ -140,8 +140,8 @@ TEST(VelodyneSynthetic, ModelsAndModes) {
       while (auto f = source->next()) {
         ++frames;
         EXPECT_EQ(f->scan.rows, spec.rows);
-        // 1800 blocks a turn; the VLP-16 fires twice a block
-        EXPECT_EQ(f->scan.cols, spec.model == form::io::VelodyneModel::Vlp16 ? 4096 : 2048);
+        // 1800 blocks a turn; the VLP-16 fires twice a block: one column per firing
+        EXPECT_EQ(f->scan.cols, spec.model == form::io::VelodyneModel::Vlp16 ? 3600 : 1800);
         // Dual mode: the last return is 10 m, the strongest 20 m; single mode is all 10 m.
         const double want = spec.dual && !last ? 20.0 : 10.0;
         int checked = 0;

@@ -6,6 +6,7 @@
 
 #include "form/error.hpp"
 #include "form_sim/sensor_model.hpp"
+#include "form_sim/simulator.hpp"
 
 namespace fs = form::sim;
 
@@ -64,6 +65,30 @@ TEST(SensorModel, Directions) {
   EXPECT_GT(d1.y(), 0.9);
   EXPECT_NEAR(d1.norm(), 1.0, 1e-12);
   EXPECT_NEAR(m.azimuth(3, 512), std::numbers::pi, 1e-12);
+}
+
+TEST(SensorModel, ClockwiseFromAStartAzimuth) {
+  fs::SensorModel m = fs::sensor_model("vlp16");
+  m.spin = -1;
+  m.start_azimuth_deg = 180.0;
+  // Column 0 looks backward (-x); a quarter turn later it looks left (+y): clockwise.
+  EXPECT_LT(m.direction(7, 0).x(), -0.99);
+  EXPECT_NEAR(m.direction(7, 0).y(), 0.0, 1e-12);
+  EXPECT_GT(m.direction(7, 256).y(), 0.99);
+  EXPECT_NEAR(m.direction(7, 256).x(), 0.0, 1e-12);
+}
+
+TEST(Simulator, SpinAndStartAzimuthOptions) {
+  fs::SimOptions o;
+  o.sensor = "vlp16";
+  o.duration = 0.1;
+  o.clockwise = true;
+  o.start_azimuth_deg = -90.0;
+  const fs::Simulator sim(o);
+  EXPECT_EQ(sim.sensor().spin, -1);
+  EXPECT_NEAR(sim.sensor().azimuth(0, 0), -std::numbers::pi / 2.0, 1e-12);
+  o.start_azimuth_deg = 400.0;
+  EXPECT_THROW(fs::Simulator{o}, form::Error);
 }
 
 TEST(SensorModel, UnknownNameListsValidOnes) {
