@@ -120,8 +120,8 @@ std::vector<DatasetSpec> known_datasets() {
   kitti.name = "kitti";
   kitti.simulated = false;
   kitti.path = std::string(FORM_SHARED_DIR) + "/data/kitti_raw_hdl64_154seq_first100/pcd";
-  kitti.cols = 2048;
-  kitti.description = "KITTI raw HDL-64E sample, 64x2048";
+  kitti.cols = 0;  // inferred: one column per firing (64 x 2000)
+  kitti.description = "KITTI raw HDL-64E sample";
   std::vector<DatasetSpec> out = {kitti,
                                   sim("sim-vlp16", "urban", "vlp16", "car", 0),
                                   sim("sim-pandarxt32", "urban", "pandarxt32", "car", 0),
@@ -225,7 +225,10 @@ DatasetSpec parse_dataset(const std::string& name) {
       throw form::Error("unknown dataset '" + parts[0] + "' (known: " + valid +
                         ", all, or sim:SCENE/SENSOR/MOTION[:option...])");
     }
-    if (parts.size() > 1 && !d.simulated) throw form::Error("dataset '" + name + "': options apply to simulated data only");
+    for (size_t i = 1; i < parts.size() && !d.simulated; ++i) {
+      if (parts[i].rfind("cols=", 0) != 0)
+        throw form::Error("dataset '" + name + "': real data take only cols=N (the other options are simulator options)");
+    }
     d.name = name;
   }
   for (size_t i = 1; i < parts.size(); ++i) apply_option(d, name, parts[i]);

@@ -90,7 +90,7 @@ TEST(Determinism, MoreThreadsMoveTheResultLittle) {
   for (int threads : {2, 4}) EXPECT_LT(report_threads("urban", scans, one, threads), 0.01);
 }
 
-// The first 15 real KITTI HDL-64E scans of ../shared (64 x 2048), with 1 and 2 threads.
+// The first 15 real KITTI HDL-64E scans of ../shared (64 x 2000), with 1 and 2 threads.
 TEST(Determinism, KittiSampleWithTwoThreads) {
   const std::string folder = std::string(FORM_SHARED_DIR) + "/data/kitti_raw_hdl64_154seq_first100/pcd";
   if (!std::filesystem::is_directory(folder)) GTEST_SKIP() << "no " << folder;
