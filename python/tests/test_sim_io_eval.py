@@ -19,6 +19,13 @@ def test_simulator_is_deterministic_and_bounded(sim):
     assert "urban" in form.scene_names() and "vlp16" in form.sensor_names()
     assert len(list(form.simulate(sensor="vlp16", duration=0.3))) == 3
     assert [s.stamp for s in form.Simulator(sensor="vlp16", duration=0.2)] == [0.0, 0.1]  # iterable
+    # A clockwise head starting backwards: column 0 looks along -x, a quarter turn later along +y.
+    cw = form.Simulator(sensor="vlp16", duration=0.1, clockwise=True, start_azimuth_deg=180.0, noise=False)[0]
+    az = np.degrees(np.arctan2(cw.points[15, :, 1], cw.points[15, :, 0]))  # the lowest beam: ground
+    cols = cw.points.shape[1]
+    ok = np.isfinite(az)
+    assert ok[0] and ok[cols // 4]
+    assert abs(abs(az[0]) - 180.0) < 1.0 and abs(az[cols // 4] - 90.0) < 1.0
 
 
 def test_trajectory_round_trip(tmp_path, sim):
