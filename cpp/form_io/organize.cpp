@@ -188,6 +188,26 @@ size_t count_usable_points(const RawCloud& cloud, const OrganizeOptions& options
 
 void normalize_times(RawCloud& cloud) {
   if (cloud.time.empty()) return;
+  // Units: a sweep lasts 20 ms to 1 s. Times of real returns spanning more than a second are
+  // in smaller units than their type suggested (a float field in ns, us or ms): rescale them
+  // by the power of 1000 that brings the span to (1 ms, 1 s], rather than deskew with times
+  // a million times too long.
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (size_t i = 0; i < cloud.time.size() && i < cloud.xyz.size(); ++i) {
+    if (std::isfinite(cloud.time[i]) && usable_point(cloud.xyz[i])) {
+      lo = std::min(lo, cloud.time[i]);
+      hi = std::max(hi, cloud.time[i]);
+    }
+  }
+  if (hi - lo > 1.0) {
+    for (const double scale : {1e-3, 1e-6, 1e-9}) {
+      const double span = (hi - lo) * scale;
+      if (span > 1e-3 && span <= 1.0) {
+        for (double& t : cloud.time) t *= scale;
+        break;
+      }
+    }
+  }
   double first = std::numeric_limits<double>::quiet_NaN();
   for (double t : cloud.time) {
     if (std::isfinite(t)) {

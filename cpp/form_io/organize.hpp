@@ -41,7 +41,9 @@ size_t count_usable_points(const RawCloud& cloud, const OrganizeOptions& options
 // Converts cloud.time to offsets from the sweep start and moves cloud.stamp to the sweep start:
 // absolute stamps (first time > 1e5 s) become relative to cloud.stamp first, then a negative
 // minimum (times relative to the sweep end, or to its middle) shifts stamp and times so the
-// earliest point is at 0. Call it before organize() when a format's point times may be absolute.
+// earliest point is at 0. Times whose span over the real returns exceeds 1 s are first
+// rescaled by 1e-3, 1e-6 or 1e-9, whichever brings the span into (1 ms, 1 s] (a float time
+// field in ms, us or ns). Call it before organize() when a format's point times may be absolute.
 void normalize_times(RawCloud& cloud);
 
 // Scanline per point recovered from the storage order: az = azimuth from the first valid point in

@@ -364,6 +364,33 @@ TEST(Organize, NormalizeTimes) {
   EXPECT_NEAR(end.time[1], 0.08, 1e-9);
 }
 
+TEST(Organize, NormalizeTimesFindsTheUnitOfAFloatTimeField) {
+  // A float field read as seconds that holds ns, us or ms offsets of a 0.1 s sweep.
+  for (const double unit : {1e-9, 1e-6, 1e-3}) {
+    RawCloud c;
+    c.xyz.assign(3, {1, 0, 0});
+    c.stamp = 50.0;
+    c.time = {0.0, 0.05 / unit, 0.1 / unit};
+    form::io::normalize_times(c);
+    EXPECT_NEAR(c.stamp, 50.0, 1e-9) << unit;
+    EXPECT_NEAR(c.time[1], 0.05, 1e-9) << unit;
+    EXPECT_NEAR(c.time[2], 0.1, 1e-9) << unit;
+  }
+  // Absolute ns since the epoch in a float64: absolute seconds once rescaled.
+  RawCloud abs;
+  abs.xyz.assign(2, {1, 0, 0});
+  abs.time = {1.7e18 + 2e7, 1.7e18 + 9e7};
+  form::io::normalize_times(abs);
+  EXPECT_NEAR(abs.stamp, 1.7e9 + 0.02, 1e-6);
+  EXPECT_NEAR(abs.time[1], 0.07, 1e-6);
+  // A dropped return (zero point) with a stray time does not count in the span.
+  RawCloud dropped;
+  dropped.xyz = {{1, 0, 0}, {0, 0, 0}, {0, 1, 0}};
+  dropped.time = {0.0, 5000.0, 0.09};
+  form::io::normalize_times(dropped);
+  EXPECT_NEAR(dropped.time[2], 0.09, 1e-12);
+}
+
 // The fallback when a sweep has too few returns to see its firing step (column_binning.hpp).
 TEST(Organize, InferColumns) {
   EXPECT_EQ(form::io::infer_columns(1024), 1024);
