@@ -2,10 +2,13 @@
 
 #include <fmt/core.h>
 
+#include <algorithm>
 #include <chrono>
 #include <exception>
 #include <filesystem>
 #include <fstream>
+#include <future>
+#include <thread>
 #include <map>
 #include <memory>
 
@@ -112,6 +115,13 @@ RunResult run_odometry(const FrameSource& next, std::optional<size_t> total, con
   double planar = 0, point = 0;
   int next_scan = 0;  // estimator scan ids count registered scans only
   std::exception_ptr read_error;
+  // When a core is left over by the estimator's threads, the next frame is read (decoded,
+  // organized) on it while this one registers: reading a KITTI scan takes about as long as
+  // registering it with one thread. Without a spare core the two would only slow each other.
+  const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
+  const bool read_ahead = config.num_threads > 0 && static_cast<unsigned>(config.num_threads) < cores;
+  const std::launch policy = read_ahead ? std::launch::async : std::launch::deferred;
+  std::future<std::optional<io::Frame>> ahead = std::async(policy, next);
   while (true) {
     if (stop != nullptr && stop->load()) {
       result.interrupted = true;
@@ -119,11 +129,12 @@ RunResult run_odometry(const FrameSource& next, std::optional<size_t> total, con
     }
     std::optional<io::Frame> frame;
     try {
-      frame = next();
+      frame = ahead.get();
     } catch (const io::EmptyScan& e) {  // readable but empty: skipped like a rejected scan
       ++result.skipped;
       if (!quiet) fmt::print(stderr, "\nform: warning: scan {} skipped: {}\n", e.index, e.what());
       progress.update(result.scans + result.skipped, result.hz());
+      ahead = std::async(policy, next);
       continue;
     } catch (const form::Error&) {
       // Unreadable data ends the stream: finish the outputs of the scans read so far, then report.
@@ -131,6 +142,7 @@ RunResult run_odometry(const FrameSource& next, std::optional<size_t> total, con
       break;
     }
     if (!frame) break;
+    ahead = std::async(policy, next);
     const auto t0 = Clock::now();
     try {
       const Pose pose = estimator.register_scan(frame->scan, frame->stamp);

@@ -71,7 +71,7 @@ TEST(PipelineBenchDatasets, BadSpecsNameTheProblem) {
   EXPECT_NE(message("sim:urban/vlp16/car:fast").find("unknown option 'fast'"), std::string::npos);
   EXPECT_NE(message("sim:urban/vlp16/car:objects=x").find("needs a number"), std::string::npos);
   EXPECT_NE(message("sim:urban/vlp16/car:seed=-1").find("needs a number"), std::string::npos);
-  EXPECT_NE(message("kitti:seed=2").find("simulated data only"), std::string::npos);
+  EXPECT_NE(message("kitti:seed=2").find("real data take only cols=N"), std::string::npos);
   EXPECT_NE(message("sim-nothing").find("unknown dataset"), std::string::npos);
 }
 

@@ -4,10 +4,12 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <functional>
 
 #include "form/error.hpp"
 #include "form_io/cdr.hpp"
 #include "form_io/mcap_reader.hpp"
+#include "form_io/organize.hpp"
 #include "form_io/pointcloud2.hpp"
 #include "form_io/ros1_bag.hpp"
 #include "form_io/ros2_bag.hpp"
@@ -114,10 +116,12 @@ class SplitBag {
 template <typename Reader>
 class BagScanSource : public ScanSource {
  public:
-  BagScanSource(std::unique_ptr<Reader> reader, const SourceOptions& options, std::string kind)
-      : reader_(std::move(reader)), organize_(organize_options(options)), kind_(std::move(kind)) {
+  // `open` makes a reader of the recording; a second one peeks at the first sweeps.
+  BagScanSource(const std::function<std::unique_ptr<Reader>()>& open, const SourceOptions& options, std::string kind)
+      : reader_(open()), organize_(organize_options(options)), kind_(std::move(kind)) {
     topic_ = choose_pointcloud_topic(reader_->topics(), options.topic, reader_->path());
     reader_->select(topic_);
+    if (organize_.rows <= 0) organize_.rows = scanlines_from_first_sweeps(open);
   }
 
   std::optional<Frame> next() override {
@@ -141,6 +145,32 @@ class BagScanSource : public ScanSource {
   std::optional<size_t> size_hint() const override { return reader_->selected_count(); }
 
  private:
+  // Clouds without rings, organized layout or beam table have their scanlines recovered one by
+  // one, and a sweep whose top beam saw only sky has one less (its scan would be skipped for its
+  // grid). The most scanlines found in the first 8 sweeps fix the row count (the missing ones
+  // become empty rows). 0 when the clouds carry their rows; unreadable messages are left for
+  // next() to report.
+  int scanlines_from_first_sweeps(const std::function<std::unique_ptr<Reader>()>& open) {
+    int rows = 0;
+    try {
+      std::unique_ptr<Reader> peek = open();
+      peek->select(topic_);
+      BagMessage m;
+      for (int k = 0; k < 8 && peek->next(m); ++k) {
+        const PointCloud2 cloud = m.encoding == MessageEncoding::Cdr ? decode_cdr_pointcloud2(m.data, m.size, m.origin)
+                                                                     : decode_ros1_pointcloud2(m.data, m.size, m.origin);
+        RawCloud raw = to_raw_cloud(cloud, m.origin);
+        if (!raw.ring.empty() || raw.rows > 0 || !raw.beam_elevation.empty()) return 0;
+        normalize_times(raw);
+        if (count_usable_points(raw, organize_) == 0) continue;
+        rows = std::max(rows, organize(raw, organize_).rows);
+      }
+    } catch (const form::Error&) {
+      // Reported by next() when the run reaches it.
+    }
+    return rows;
+  }
+
   std::unique_ptr<Reader> reader_;
   OrganizeOptions organize_;
   std::string kind_;
@@ -152,22 +182,23 @@ class BagScanSource : public ScanSource {
 
 std::unique_ptr<ScanSource> open_rosbag_source(const std::string& path, const SourceOptions& options) {
   if (std::filesystem::is_directory(path)) {
-    return std::make_unique<BagScanSource<SplitBag<Ros1Bag>>>(std::make_unique<SplitBag<Ros1Bag>>(path, ".bag"), options,
-                                                              "ROS 1 bags");
+    return std::make_unique<BagScanSource<SplitBag<Ros1Bag>>>(
+        [&] { return std::make_unique<SplitBag<Ros1Bag>>(path, ".bag"); }, options, "ROS 1 bags");
   }
-  return std::make_unique<BagScanSource<Ros1Bag>>(std::make_unique<Ros1Bag>(path), options, "ROS 1 bag");
+  return std::make_unique<BagScanSource<Ros1Bag>>([&] { return std::make_unique<Ros1Bag>(path); }, options, "ROS 1 bag");
 }
 
 std::unique_ptr<ScanSource> open_ros2_source(const std::string& path, const SourceOptions& options) {
-  return std::make_unique<BagScanSource<Ros2Bag>>(std::make_unique<Ros2Bag>(path), options, "ROS 2 bag");
+  return std::make_unique<BagScanSource<Ros2Bag>>([&] { return std::make_unique<Ros2Bag>(path); }, options, "ROS 2 bag");
 }
 
 std::unique_ptr<ScanSource> open_mcap_source(const std::string& path, const SourceOptions& options) {
   if (std::filesystem::is_directory(path)) {
-    return std::make_unique<BagScanSource<SplitBag<McapReader>>>(std::make_unique<SplitBag<McapReader>>(path, ".mcap"),
-                                                                 options, "MCAP files");
+    return std::make_unique<BagScanSource<SplitBag<McapReader>>>(
+        [&] { return std::make_unique<SplitBag<McapReader>>(path, ".mcap"); }, options, "MCAP files");
   }
-  return std::make_unique<BagScanSource<McapReader>>(std::make_unique<McapReader>(path), options, "MCAP file");
+  return std::make_unique<BagScanSource<McapReader>>([&] { return std::make_unique<McapReader>(path); }, options,
+                                                     "MCAP file");
 }
 
 }  // namespace form::io

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 
 namespace form::io {
 
@@ -60,6 +61,24 @@ void bin_columns(const std::vector<double>& azimuth, const std::vector<std::vect
       col[i] = static_cast<int>(std::clamp(std::floor(x), 0.0, cols - 1.0));
     }
   }
+}
+
+std::vector<size_t> shared_cells(const std::vector<double>& azimuth, const std::vector<std::vector<size_t>>& per_row,
+                                 int cols) {
+  std::vector<size_t> shared(per_row.size(), 0);
+  if (cols <= 0) return shared;
+  std::vector<int> col(azimuth.size(), -1);
+  bin_columns(azimuth, per_row, Spin{}, cols, col);
+  std::vector<std::uint8_t> used(static_cast<size_t>(cols));
+  for (size_t r = 0; r < per_row.size(); ++r) {
+    std::fill(used.begin(), used.end(), std::uint8_t{0});
+    for (size_t i : per_row[r]) {
+      std::uint8_t& u = used[static_cast<size_t>(col[i])];
+      shared[r] += u;
+      u = 1;
+    }
+  }
+  return shared;
 }
 
 }  // namespace form::io

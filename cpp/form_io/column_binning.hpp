@@ -30,4 +30,10 @@ int columns_from_azimuth_step(const std::vector<double>& azimuth, const std::vec
 void bin_columns(const std::vector<double>& azimuth, const std::vector<std::vector<size_t>>& per_row, const Spin& spin,
                  int cols, std::vector<int>& col);
 
+// Per scanline, the points that share a cell with an earlier point of it in a grid of `cols`
+// columns binned as above. A scanline holds one return per firing, so a recovered scanline
+// that is really two beams merged shows up as many shared cells.
+std::vector<size_t> shared_cells(const std::vector<double>& azimuth, const std::vector<std::vector<size_t>>& per_row,
+                                 int cols);
+
 }  // namespace form::io

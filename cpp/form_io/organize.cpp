@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numeric>
 #include <string>
 
 #include "form/error.hpp"
@@ -129,24 +130,36 @@ void make_room_for_empty_scanlines(const std::vector<Eigen::Vector3f>& xyz, std:
   }
 }
 
-// Sweep start from the first stored point of every scanline: the earliest of them (in the spin
-// direction, within half a turn before `first_azimuth`, the first stored point overall) that a
-// second scanline confirms within 0.05 degrees; so one stray point cannot move it, and a top ring
-// that sees only sky straight ahead does not delay it. A lone scanline keeps its own start.
+// Sweep start from the first stored point of every scanline. Scanlines that see something
+// straight away all start together (within a beam's azimuth offset); top rings that see only
+// sky there start late, anywhere. So the starts are grouped (neighbours within 0.5 degree, in
+// the spin direction from `first_azimuth`, the first stored point overall) and the group of
+// the most scanlines gives the start at its earliest member; on a tie, the group nearest before
+// `first_azimuth` wins. A start no second scanline shares never counts: `first_azimuth` stays.
 double earliest_ring_start(const std::vector<Eigen::Vector3f>& xyz, const std::vector<std::vector<size_t>>& per_row,
                            double first_azimuth, double direction) {
-  std::vector<double> offsets;  // first point of each ring, from `first_azimuth` in the spin direction
+  std::vector<double> offsets;  // first point of each ring, from `first_azimuth` in the spin direction, in (-pi, pi]
   for (const auto& seq : per_row) {
     if (!seq.empty()) offsets.push_back(direction * wrap_pi(azimuth(xyz[seq.front()]) - first_azimuth));
   }
   std::sort(offsets.begin(), offsets.end());
-  const double tolerance = 0.05 * kPi / 180.0;
-  for (size_t k = 0; k + 1 < offsets.size(); ++k) {
-    if (offsets[k] <= 0.0 && offsets[k] > -kPi && offsets[k + 1] - offsets[k] <= tolerance) {
-      return first_azimuth + direction * offsets[k];
+  const double link = 0.5 * kPi / 180.0;
+  double best = 0.0;
+  size_t best_size = 1;
+  for (size_t k = 0; k < offsets.size();) {
+    size_t end = k + 1;
+    while (end < offsets.size() && offsets[end] - offsets[end - 1] <= link) ++end;
+    const size_t size = end - k;
+    // Before or at the first stored point beats after it on a tie (the old preference).
+    const bool before = offsets[k] <= 0.0;
+    const bool best_before = best <= 0.0;
+    if (size > best_size || (size == best_size && size > 1 && before && (!best_before || offsets[k] > best))) {
+      best = offsets[k];
+      best_size = size;
     }
+    k = end;
   }
-  return first_azimuth;
+  return best_size > 1 ? first_azimuth + direction * best : first_azimuth;
 }
 
 // Points the grid will hold: real returns (finite, non-zero, finite time) within the range limits.
@@ -177,6 +190,24 @@ bool sweep_timed(const RawCloud& cloud, const std::vector<std::uint8_t>& keep) {
     hi = std::max(hi, cloud.time[i]);
   }
   return hi - lo > 1e-4;
+}
+
+// Azimuth of each kept point (0 for the others).
+std::vector<double> azimuths(const std::vector<Eigen::Vector3f>& xyz, const std::vector<std::uint8_t>& keep) {
+  std::vector<double> az(xyz.size(), 0.0);
+  for (size_t i = 0; i < xyz.size(); ++i) {
+    if (keep[i]) az[i] = azimuth(xyz[i]);
+  }
+  return az;
+}
+
+// The kept points of each of `rows` rows.
+std::vector<std::vector<size_t>> rows_to_lists(const std::vector<int>& row, const std::vector<std::uint8_t>& keep, int rows) {
+  std::vector<std::vector<size_t>> lists(static_cast<size_t>(std::max(rows, 0)));
+  for (size_t i = 0; i < row.size(); ++i) {
+    if (keep[i] && row[i] >= 0 && row[i] < rows) lists[static_cast<size_t>(row[i])].push_back(i);
+  }
+  return lists;
 }
 
 }  // namespace
@@ -280,6 +311,33 @@ form::Scan organize(const RawCloud& cloud, const OrganizeOptions& options) {
     if (!wraps_look_like_rings(cloud, row) || (rows > 0 && found > rows)) {
       row = rings_from_elevation(cloud.xyz, rows);
       found = 1 + *std::max_element(row.begin(), row.end());
+    } else if (found > 1) {
+      // A scanline whose first return comes late (sky straight ahead) after one that also ended
+      // late does not wrap: the storage order merges the two. Merged beams share azimuth cells:
+      // when one recovered scanline shares far more of its cells than the sweep does on average
+      // (some sensors' returns crowd a cell everywhere, KITTI's 8 %), elevation clusters (gaps
+      // over 0.25 degrees) that share at most half as many take over.
+      const std::vector<double> az = azimuths(cloud.xyz, keep);
+      const std::vector<std::vector<size_t>> wraps = rows_to_lists(row, keep, found);
+      const int firings = columns_from_azimuth_step(az, wraps, Spin{});
+      const std::vector<size_t> shared = shared_cells(az, wraps, firings);
+      const auto total = [](const std::vector<size_t>& v) { return std::accumulate(v.begin(), v.end(), size_t{0}); };
+      const double mean_share = static_cast<double>(total(shared)) /
+                                static_cast<double>(std::max<std::ptrdiff_t>(1, std::count(keep.begin(), keep.end(), std::uint8_t{1})));
+      bool merged = false;
+      for (size_t r = 0; r < wraps.size(); ++r) {
+        const double share = static_cast<double>(shared[r]) / static_cast<double>(std::max<size_t>(1, wraps[r].size()));
+        merged = merged || (shared[r] >= 10 && share > std::max(0.2, 3.0 * mean_share));
+      }
+      if (merged) {
+        std::vector<int> by_elevation = rings_from_elevation(cloud.xyz, 0);
+        const int clusters = 1 + *std::max_element(by_elevation.begin(), by_elevation.end());
+        if ((rows <= 0 || clusters <= rows) &&
+            2 * total(shared_cells(az, rows_to_lists(by_elevation, keep, clusters), firings)) < total(shared)) {
+          row = std::move(by_elevation);
+          found = clusters;
+        }
+      }
     }
     if (found <= 0) fail(cloud, "no valid point");
     if (rows <= 0) rows = found;
@@ -321,10 +379,7 @@ form::Scan organize(const RawCloud& cloud, const OrganizeOptions& options) {
   }
 
   // Per-ring storage sequences of kept points: they vote the spin direction.
-  std::vector<std::vector<size_t>> per_row(static_cast<size_t>(rows));
-  for (size_t i = 0; i < n; ++i) {
-    if (keep[i] && row[i] >= 0) per_row[static_cast<size_t>(row[i])].push_back(i);
-  }
+  const std::vector<std::vector<size_t>> per_row = rows_to_lists(row, keep, rows);
   Spin spin;
   const bool need_spin = need_azimuth || !timed;
   if (need_spin) {
@@ -345,10 +400,7 @@ form::Scan organize(const RawCloud& cloud, const OrganizeOptions& options) {
     }
   }
   if (need_azimuth) {
-    std::vector<double> az(n, 0.0);
-    for (size_t i = 0; i < n; ++i) {
-      if (keep[i]) az[i] = azimuth(cloud.xyz[i]);
-    }
+    const std::vector<double> az = azimuths(cloud.xyz, keep);
     if (cols <= 0) cols = columns_from_azimuth_step(az, per_row, spin);
     if (cols <= 0) {  // too few returns to see the firing step
       std::vector<double> sizes;

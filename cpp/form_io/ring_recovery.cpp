@@ -85,6 +85,49 @@ void move_heads_cut_off_by_a_late_start(const std::vector<Eigen::Vector3f>& xyz,
   }
 }
 
+// Where the scanlines start, from the storage order alone: every ring of a row-major sweep
+// begins at the sweep start, so where consecutive returns step to another beam (elevation
+// changing by more than 0.1 degree) the azimuth of the second one votes for it. Returns the
+// earliest vote near the densest 1-degree bin (with its neighbours) when that bin holds at
+// least 3 votes and 40 % of all; NaN otherwise. It finds the start
+// when the first stored ring begins late (sky there, or nothing at all but a few returns at the
+// end of the turn), where the first stored point says nothing about it.
+double start_from_beam_steps(const std::vector<Eigen::Vector3f>& xyz, const std::vector<size_t>& order, double direction) {
+  constexpr double kBeamStep = 0.1 * kPi / 180.0;
+  constexpr int kBins = 360;
+  std::vector<double> votes;
+  std::vector<int> count(kBins, 0);
+  double previous = elevation_of(xyz[order[0]]);
+  for (size_t k = 1; k < order.size(); ++k) {
+    const double e = elevation_of(xyz[order[k]]);
+    if (std::abs(e - previous) > kBeamStep) {
+      const double a = wrap_two_pi(azimuth(xyz[order[k]]));
+      votes.push_back(a);
+      ++count[static_cast<size_t>(std::min(kBins - 1, static_cast<int>(a / kTwoPi * kBins)))];
+    }
+    previous = e;
+  }
+  if (votes.size() < 3) return std::numeric_limits<double>::quiet_NaN();
+  int best = 0, best_votes = -1;
+  for (int b = 0; b < kBins; ++b) {
+    const int v = count[static_cast<size_t>((b + kBins - 1) % kBins)] + count[static_cast<size_t>(b)] +
+                  count[static_cast<size_t>((b + 1) % kBins)];
+    if (v > best_votes) best_votes = v, best = b;
+  }
+  // Beams whose elevation depends on range (vertical offsets, HDL-64E) also step at every object
+  // edge: there the votes scatter and no bin holds 40 % of them, and the start is not voted.
+  if (best_votes < 3 || best_votes < 0.4 * static_cast<double>(votes.size())) return std::numeric_limits<double>::quiet_NaN();
+  // The earliest vote (in the spin direction) of the densest bins: the cut must precede every
+  // ring's first return.
+  const double centre = (best + 0.5) * kTwoPi / kBins;
+  double earliest = kTwoPi;
+  for (double a : votes) {
+    const double d = direction * wrap_pi(a - centre);
+    if (std::abs(d) <= 1.5 * kTwoPi / kBins) earliest = std::min(earliest, d);
+  }
+  return wrap_pi(centre + direction * earliest);
+}
+
 }  // namespace
 
 std::vector<int> rings_from_azimuth_wraps(const std::vector<Eigen::Vector3f>& xyz, int min_segment) {
@@ -96,7 +139,11 @@ std::vector<int> rings_from_azimuth_wraps(const std::vector<Eigen::Vector3f>& xy
   }
   if (order.empty()) return ring;
   Spin spin = spin_from_sequence(xyz, order);
-  // Cut half a typical step before the first point: the first points of later rings may sit a
+  // A first ring that starts late (more than 10 degrees after where the rings start) would put
+  // the cut inside every other ring: cut where they start instead.
+  const double voted = start_from_beam_steps(xyz, order, spin.direction);
+  if (std::isfinite(voted) && std::abs(wrap_pi(spin.start - voted)) > 10.0 * kPi / 180.0) spin.start = voted;
+  // Cut half a typical step before the start (the first point, or the voted start): the first points of later rings may sit a
   // hair before it (float rounding, beam offsets) and must not fall into the previous ring.
   std::vector<double> steps;
   for (size_t k = 1; k < order.size(); k += std::max<size_t>(1, order.size() / 4096)) {

@@ -120,6 +120,7 @@ TEST_P(DriverLayouts, OdometryMatchesTheExactScans) {
   const double got = rte1(gt, est);
   std::printf("[ %-22s ] smoothed RTE_1 %.4f m, exact scans in process %.4f m\n", c.name, got, reference);
   EXPECT_LT(got, 1.25 * reference + 0.002) << c.name;
+  if (!HasFailure()) fs::remove_all(dir);
 }
 
 INSTANTIATE_TEST_SUITE_P(
@@ -129,6 +130,7 @@ INSTANTIATE_TEST_SUITE_P(
                       Case{"ouster_colmajor_ccw_m45", "os1-64", 512, false, -45.0, Layout::OusterColumnMajor, "ros2"},
                       Case{"hesai_xt32_cw_0", "pandarxt32", 1000, true, 0.0, Layout::Hesai, "ros2"},
                       Case{"xyz_hdl64_cw_270", "hdl64", 1024, true, 270.0, Layout::Xyz, "ros1"},
+                      Case{"xyz_vlp16_ccw_30", "vlp16", 900, false, 30.0, Layout::Xyz, "mcap"},
                       Case{"kitti_vlp16_cw_135", "vlp16", 900, true, 135.0, Layout::Xyz, "kitti"}),
     [](const ::testing::TestParamInfo<Case>& info) { return std::string(info.param.name); });
 
@@ -145,6 +147,7 @@ TEST(DriverLayouts, WithoutDeskewTheBoundFails) {
   const double got = rte1(gt, run_cli(input, dir / "out", " -c " + (dir / "nodeskew.yaml").string()));
   std::printf("[ deskew off ] smoothed RTE_1 %.4f m, exact scans with deskew %.4f m\n", got, reference);
   EXPECT_GT(got, 2.0 * (1.25 * reference + 0.002));
+  if (!HasFailure()) fs::remove_all(dir);
 }
 
 }  // namespace

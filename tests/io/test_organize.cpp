@@ -201,6 +201,38 @@ TEST(Organize, TopRingWithoutReturnStraightAheadDoesNotMoveTheSweepStart) {
   }
 }
 
+TEST(Organize, TopRingsThatSeeOnlyTheEndOfTheTurnKeepTheSweepStart) {
+  // A 16-beam sweep in KITTI order whose two top rings return only over the last 40 and 60
+  // columns of 900 (sky everywhere else): the first stored point lies far past the middle of
+  // the turn, so neither it nor half a turn before it is the start. Rings, columns and azimuth
+  // times must still be exact (a walk with such sweeps lost 37 % of its RTE_1 before).
+  for (double direction : {1.0, -1.0}) {
+    Synthetic s;
+    s.rows = 16;
+    s.cols = 900;
+    s.top = 15.0;
+    s.step = 2.0;
+    s.direction = direction;
+    s.start = 0.5;
+    const auto order = drop(row_major(s), [](int r, int c) {
+      if (r == 0) return c >= 860;
+      if (r == 1) return c >= 840;
+      return (r * 7 + c * 3) % 11 != 0;
+    });
+    const RawCloud cloud = make_cloud(s, order, false);
+    SCOPED_TRACE("direction " + std::to_string(direction));
+    // The storage order alone merges the two top rings (no wrap between them); their shared
+    // azimuth cells hand the rows to the elevation clusters.
+    form::io::OrganizeOptions options;
+    options.rate_hz = 10.0;
+    const form::Scan scan = form::io::organize(cloud, options);
+    expect_grid(scan, s, order);
+    for (const Cell& c : order) {
+      ASSERT_NEAR(scan.times[static_cast<size_t>(scan.index(c.r, c.c))], 0.1 * c.c / s.cols, 1e-6) << c.r << " " << c.c;
+    }
+  }
+}
+
 TEST(Organize, BeamTableKeepsScanlinesWithoutReturns) {
   // Rows 0 and 5 saw nothing: the storage order cannot show them, the beam table can.
   Synthetic s;
