@@ -134,11 +134,11 @@ void make_room_for_empty_scanlines(const std::vector<Eigen::Vector3f>& xyz, std:
 // straight away all start together (within a beam's azimuth offset); top rings that see only
 // sky there start late, anywhere. So the starts are grouped (neighbours within 0.5 degree, in
 // the spin direction from `first_azimuth`, the first stored point overall) and the group of
-// the most scanlines gives the start at its earliest member; on a tie, the group nearest before
-// `first_azimuth` wins. A start no second scanline shares never counts: `first_azimuth` stays.
+// the most scanlines gives the start at its earliest member; on a tie, the earliest group
+// before `first_azimuth` wins. A start no second scanline shares never counts: `first_azimuth` stays.
 double earliest_ring_start(const std::vector<Eigen::Vector3f>& xyz, const std::vector<std::vector<size_t>>& per_row,
                            double first_azimuth, double direction) {
-  std::vector<double> offsets;  // first point of each ring, from `first_azimuth` in the spin direction, in (-pi, pi]
+  std::vector<double> offsets;  // each ring's first point from `first_azimuth` in the spin direction, (-pi, pi]
   for (const auto& seq : per_row) {
     if (!seq.empty()) offsets.push_back(direction * wrap_pi(azimuth(xyz[seq.front()]) - first_azimuth));
   }
@@ -153,7 +153,7 @@ double earliest_ring_start(const std::vector<Eigen::Vector3f>& xyz, const std::v
     // Before or at the first stored point beats after it on a tie (the old preference).
     const bool before = offsets[k] <= 0.0;
     const bool best_before = best <= 0.0;
-    if (size > best_size || (size == best_size && size > 1 && before && (!best_before || offsets[k] > best))) {
+    if (size > best_size || (size == best_size && size > 1 && before && (!best_before || offsets[k] < best))) {
       best = offsets[k];
       best_size = size;
     }
@@ -208,6 +208,34 @@ std::vector<std::vector<size_t>> rows_to_lists(const std::vector<int>& row, cons
     if (keep[i] && row[i] >= 0 && row[i] < rows) lists[static_cast<size_t>(row[i])].push_back(i);
   }
   return lists;
+}
+
+// A scanline whose first return comes late (sky straight ahead) after one that also ended late
+// does not wrap: the storage order merges the two. Merged beams share azimuth cells, so when one
+// recovered scanline shares far more of its cells than the sweep does on average (some sensors'
+// returns crowd a cell everywhere: KITTI's 8 %), elevation clusters (gaps over 0.25 degrees)
+// that share at most half as many cells replace `row` and `found`.
+void split_merged_scanlines(const std::vector<Eigen::Vector3f>& xyz, const std::vector<std::uint8_t>& keep, int rows,
+                            std::vector<int>& row, int& found) {
+  const std::vector<double> az = azimuths(xyz, keep);
+  const std::vector<std::vector<size_t>> wraps = rows_to_lists(row, keep, found);
+  const int firings = columns_from_azimuth_step(az, wraps, Spin{});
+  const std::vector<size_t> shared = shared_cells(az, wraps, firings);
+  const auto total = [](const std::vector<size_t>& v) { return std::accumulate(v.begin(), v.end(), size_t{0}); };
+  const double kept = static_cast<double>(std::count(keep.begin(), keep.end(), std::uint8_t{1}));
+  const double mean_share = static_cast<double>(total(shared)) / std::max(1.0, kept);
+  bool merged = false;
+  for (size_t r = 0; r < wraps.size(); ++r) {
+    const double share = static_cast<double>(shared[r]) / static_cast<double>(std::max<size_t>(1, wraps[r].size()));
+    merged = merged || (shared[r] >= 10 && share > std::max(0.2, 3.0 * mean_share));
+  }
+  if (!merged) return;
+  std::vector<int> by_elevation = rings_from_elevation(xyz, 0);
+  const int clusters = 1 + *std::max_element(by_elevation.begin(), by_elevation.end());
+  if (rows > 0 && clusters > rows) return;
+  if (2 * total(shared_cells(az, rows_to_lists(by_elevation, keep, clusters), firings)) >= total(shared)) return;
+  row = std::move(by_elevation);
+  found = clusters;
 }
 
 }  // namespace
@@ -312,32 +340,7 @@ form::Scan organize(const RawCloud& cloud, const OrganizeOptions& options) {
       row = rings_from_elevation(cloud.xyz, rows);
       found = 1 + *std::max_element(row.begin(), row.end());
     } else if (found > 1) {
-      // A scanline whose first return comes late (sky straight ahead) after one that also ended
-      // late does not wrap: the storage order merges the two. Merged beams share azimuth cells:
-      // when one recovered scanline shares far more of its cells than the sweep does on average
-      // (some sensors' returns crowd a cell everywhere, KITTI's 8 %), elevation clusters (gaps
-      // over 0.25 degrees) that share at most half as many take over.
-      const std::vector<double> az = azimuths(cloud.xyz, keep);
-      const std::vector<std::vector<size_t>> wraps = rows_to_lists(row, keep, found);
-      const int firings = columns_from_azimuth_step(az, wraps, Spin{});
-      const std::vector<size_t> shared = shared_cells(az, wraps, firings);
-      const auto total = [](const std::vector<size_t>& v) { return std::accumulate(v.begin(), v.end(), size_t{0}); };
-      const double mean_share = static_cast<double>(total(shared)) /
-                                static_cast<double>(std::max<std::ptrdiff_t>(1, std::count(keep.begin(), keep.end(), std::uint8_t{1})));
-      bool merged = false;
-      for (size_t r = 0; r < wraps.size(); ++r) {
-        const double share = static_cast<double>(shared[r]) / static_cast<double>(std::max<size_t>(1, wraps[r].size()));
-        merged = merged || (shared[r] >= 10 && share > std::max(0.2, 3.0 * mean_share));
-      }
-      if (merged) {
-        std::vector<int> by_elevation = rings_from_elevation(cloud.xyz, 0);
-        const int clusters = 1 + *std::max_element(by_elevation.begin(), by_elevation.end());
-        if ((rows <= 0 || clusters <= rows) &&
-            2 * total(shared_cells(az, rows_to_lists(by_elevation, keep, clusters), firings)) < total(shared)) {
-          row = std::move(by_elevation);
-          found = clusters;
-        }
-      }
+      split_merged_scanlines(cloud.xyz, keep, rows, row, found);
     }
     if (found <= 0) fail(cloud, "no valid point");
     if (rows <= 0) rows = found;

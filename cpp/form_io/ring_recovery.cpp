@@ -89,9 +89,9 @@ void move_heads_cut_off_by_a_late_start(const std::vector<Eigen::Vector3f>& xyz,
 // begins at the sweep start, so where consecutive returns step to another beam (elevation
 // changing by more than 0.1 degree) the azimuth of the second one votes for it. Returns the
 // earliest vote near the densest 1-degree bin (with its neighbours) when that bin holds at
-// least 3 votes and 40 % of all; NaN otherwise. It finds the start
-// when the first stored ring begins late (sky there, or nothing at all but a few returns at the
-// end of the turn), where the first stored point says nothing about it.
+// least 3 votes and 40 % of all; NaN otherwise. It finds the start when the first stored ring
+// begins late (sky there, or nothing but a few returns at the end of the turn), where the first
+// stored point says nothing about it.
 double start_from_beam_steps(const std::vector<Eigen::Vector3f>& xyz, const std::vector<size_t>& order, double direction) {
   constexpr double kBeamStep = 0.1 * kPi / 180.0;
   constexpr int kBins = 360;
@@ -143,8 +143,9 @@ std::vector<int> rings_from_azimuth_wraps(const std::vector<Eigen::Vector3f>& xy
   // the cut inside every other ring: cut where they start instead.
   const double voted = start_from_beam_steps(xyz, order, spin.direction);
   if (std::isfinite(voted) && std::abs(wrap_pi(spin.start - voted)) > 10.0 * kPi / 180.0) spin.start = voted;
-  // Cut half a typical step before the start (the first point, or the voted start): the first points of later rings may sit a
-  // hair before it (float rounding, beam offsets) and must not fall into the previous ring.
+  // Cut half a typical step before the start (the first point, or the voted start): the first
+  // points of later rings may sit a hair before it (float rounding, beam offsets) and must not
+  // fall into the previous ring.
   std::vector<double> steps;
   for (size_t k = 1; k < order.size(); k += std::max<size_t>(1, order.size() / 4096)) {
     const double d = std::abs(wrap_pi(azimuth(xyz[order[k]]) - azimuth(xyz[order[k - 1]])));
