@@ -134,6 +134,54 @@ INSTANTIATE_TEST_SUITE_P(
                       Case{"kitti_vlp16_cw_135", "vlp16", 900, true, 135.0, Layout::Xyz, "kitti"}),
     [](const ::testing::TestParamInfo<Case>& info) { return std::string(info.param.name); });
 
+// The ROS 1 Velodyne driver without a cut angle publishes a fixed number of packets a message
+// (76 for a VLP-16 at 600 rpm, 75.4 a turn): each cloud covers a bit more than a turn and
+// starts a few degrees later than the one before. Here every message holds 1.5 % more firings
+// than a turn, cut from the simulator's continuous firing stream.
+TEST(DriverLayouts, VelodyneMessagesOfMoreThanATurnDriftingStart) {
+  const Case c{"velodyne_overlap", "vlp16", 900, true, 90.0, Layout::Velodyne, "ros1"};
+  const form::sim::Simulator sim(drive(c));
+  const int rows = sim.sensor().rows, cols = sim.sensor().cols;
+  const double rate = sim.options().rate_hz, firing = 1.0 / (cols * rate);
+  const int per_message = cols + cols * 3 / 200;
+  const int messages = (sim.num_scans() - 1) * cols / per_message;
+  form::test::TestTopic topic{"/points", "sensor_msgs/PointCloud2", {}};
+  form::io::Trajectory gt;
+  std::vector<form::sim::SimScan> scans;
+  for (int i = 0; i < sim.num_scans(); ++i) scans.push_back(sim.scan(i));
+  for (int k = 0; k < messages; ++k) {
+    form::Scan m;
+    m.rows = rows;
+    m.cols = per_message;
+    m.points.resize(static_cast<size_t>(rows) * per_message);
+    m.times.resize(m.points.size());
+    m.valid.resize(m.points.size());
+    for (int j = 0; j < per_message; ++j) {
+      const int g = k * per_message + j;  // firing index in the whole recording
+      const form::Scan& from = scans[static_cast<size_t>(g / cols)].scan;
+      for (int r = 0; r < rows; ++r) {
+        const size_t dst = static_cast<size_t>(r) * per_message + j, src = static_cast<size_t>(r) * cols + g % cols;
+        m.points[dst] = from.points[src];
+        m.valid[dst] = from.valid[src];
+        m.times[dst] = static_cast<float>(j * firing);
+      }
+    }
+    const double start = k * per_message * firing;
+    const form::test::Cloud cloud = form::test::sweep_cloud(c.layout, m, kBase + start, per_message * firing);
+    topic.messages.push_back({static_cast<std::uint64_t>(cloud.sec) * 1000000000ull + cloud.nsec, form::test::encode_ros1(cloud)});
+    gt.push_back({kBase + start, sim.pose_at(start)});
+  }
+  const fs::path dir = fresh_dir("layout_overlap");
+  form::test::write_ros1_bag((dir / "drive.bag").string(), {topic}, "lz4", 4);
+  const form::io::Trajectory est = run_cli(dir / "drive.bag", dir / "out");
+  ASSERT_EQ(est.size(), gt.size());
+  const double got = rte1(gt, est);
+  const double reference = rte1(ground_truth(sim), in_process(sim));
+  std::printf("[ overlapping messages ] smoothed RTE_1 %.4f m, exact scans in process %.4f m\n", got, reference);
+  EXPECT_LT(got, 1.25 * reference + 0.002);
+  if (!HasFailure()) fs::remove_all(dir);
+}
+
 // The check can fail: the same Velodyne bag with deskew off (the error the reader's times must
 // remove) is far outside the bound.
 TEST(DriverLayouts, WithoutDeskewTheBoundFails) {
