@@ -14,7 +14,8 @@ namespace form::io {
 namespace {
 
 double elevation_of(const Eigen::Vector3f& p) {
-  return std::atan2(static_cast<double>(p.z()), std::hypot(static_cast<double>(p.x()), p.y()));
+  const double x = p.x(), y = p.y();
+  return fast_atan2(static_cast<double>(p.z()), std::sqrt(x * x + y * y));
 }
 
 // Median elevation of the first points of a ring (storage positions [begin, end) of `order`)

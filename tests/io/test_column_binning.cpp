@@ -40,6 +40,21 @@ Sweep make_sweep(int rows, int firings, double start, const std::vector<double>&
   return s;
 }
 
+TEST(Azimuth, FastAtan2MatchesStdAtan2) {
+  double worst = 0.0;
+  for (int i = 0; i < 100000; ++i) {
+    const double angle = -kPi + kTwoPi * (i + 0.37) / 100000.0, r = 0.01 + (i % 97);
+    const double x = r * std::cos(angle), y = r * std::sin(angle);
+    worst = std::max(worst, std::abs(form::io::wrap_pi(form::io::fast_atan2(y, x) - std::atan2(y, x))));
+  }
+  EXPECT_LT(worst, 1e-8);
+  EXPECT_DOUBLE_EQ(form::io::fast_atan2(0.0, 1.0), 0.0);
+  EXPECT_NEAR(form::io::fast_atan2(1.0, 0.0), kPi / 2, 1e-12);
+  EXPECT_NEAR(form::io::fast_atan2(0.0, -1.0), kPi, 1e-12);
+  EXPECT_NEAR(form::io::fast_atan2(-1.0, -1.0), -0.75 * kPi, 1e-8);
+  EXPECT_DOUBLE_EQ(form::io::fast_atan2(0.0, 0.0), 0.0);
+}
+
 TEST(ColumnBinning, ColumnsAreTheFiringsPerTurnDespiteDroppedReturns) {
   // 900 firings a turn (a VLP-16 at 20 Hz), one return in 5 missing: 720 of 900 in each
   // scanline, which the old rule (median returns rounded up to a power of two) made 1024.
