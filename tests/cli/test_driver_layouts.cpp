@@ -131,6 +131,7 @@ INSTANTIATE_TEST_SUITE_P(
                       Case{"hesai_xt32_cw_0", "pandarxt32", 1000, true, 0.0, Layout::Hesai, "ros2"},
                       Case{"xyz_hdl64_cw_270", "hdl64", 1024, true, 270.0, Layout::Xyz, "ros1"},
                       Case{"xyz_vlp16_ccw_30", "vlp16", 900, false, 30.0, Layout::Xyz, "mcap"},
+                      Case{"velodyne_xyz_vlp16_cw_200", "vlp16", 900, true, 200.0, Layout::VelodyneXyz, "ros1"},
                       Case{"kitti_vlp16_cw_135", "vlp16", 900, true, 135.0, Layout::Xyz, "kitti"}),
     [](const ::testing::TestParamInfo<Case>& info) { return std::string(info.param.name); });
 

@@ -40,7 +40,7 @@ struct Expected {
   std::vector<int> grid_col;  // per point: column in the organized scan
 };
 
-enum class Layout { Ouster, Velodyne, Hesai, Xyz, OusterColumnMajor };
+enum class Layout { Ouster, Velodyne, Hesai, Xyz, OusterColumnMajor, VelodyneXyz };
 
 // One sweep of a rows x cols sensor in `layout`, header stamp sec.nsec (for Velodyne the
 // header is the sweep end, as that driver stamps it). Fills `expected`.
@@ -59,7 +59,9 @@ Cloud make_cloud(Layout layout, int rows, int cols, std::uint32_t sec, std::uint
 // organized with t [ns] from the sweep start; Velodyne column-major in the interleaved firing
 // order with time [s] relative to the sweep end (header = stamp + period, dropped returns
 // omitted); Hesai with absolute timestamps; Xyz row-major without times or rings;
-// OusterColumnMajor column by column in one row. Ring numbers as in make_cloud.
+// OusterColumnMajor column by column in one row; VelodyneXyz in the Velodyne storage order with
+// x, y, z, intensity only (a cloud saved without its ring and time fields), stamped at the
+// sweep start. Ring numbers as in make_cloud; make_cloud has no VelodyneXyz.
 Cloud sweep_cloud(Layout layout, const form::Scan& scan, double stamp, double period);
 
 // Serializations of a Cloud as ROS 1 and as CDR (little-endian, with encapsulation header).

@@ -170,8 +170,9 @@ Cloud make_cloud(Layout layout, int rows, int cols, std::uint32_t sec, std::uint
 
 Cloud sweep_cloud(Layout layout, const form::Scan& scan, double stamp, double period) {
   const int rows = scan.rows, cols = scan.cols;
-  const bool velo = layout == Layout::Velodyne;
-  const double header = velo ? stamp + period : stamp;
+  const bool bare = layout == Layout::VelodyneXyz;
+  const bool velo = layout == Layout::Velodyne || bare;
+  const double header = layout == Layout::Velodyne ? stamp + period : stamp;
   Cloud c;
   c.sec = static_cast<std::uint32_t>(std::floor(header));
   c.nsec = static_cast<std::uint32_t>(std::llround((header - std::floor(header)) * 1e9));
@@ -213,8 +214,11 @@ Cloud sweep_cloud(Layout layout, const form::Scan& scan, double stamp, double pe
       store(c.data, at + 32, static_cast<std::uint32_t>(p.norm() * 1000));
     }
   } else if (velo || layout == Layout::Hesai) {
-    c.point_step = velo ? 22 : 48;
-    if (velo) {
+    c.point_step = bare ? 16 : velo ? 22 : 48;
+    if (bare) {
+      c.fields = {field("x", 0, io::kFloat32), field("y", 4, io::kFloat32), field("z", 8, io::kFloat32),
+                  field("intensity", 12, io::kFloat32)};
+    } else if (velo) {
       c.fields = {field("x", 0, io::kFloat32), field("y", 4, io::kFloat32), field("z", 8, io::kFloat32),
                   field("intensity", 12, io::kFloat32), field("ring", 16, io::kUint16), field("time", 18, io::kFloat32)};
     } else {
@@ -234,7 +238,9 @@ Cloud sweep_cloud(Layout layout, const form::Scan& scan, double stamp, double pe
         store(c.data, at, p.x());
         store(c.data, at + 4, p.y());
         store(c.data, at + 8, p.z());
-        if (velo) {
+        if (bare) {
+          store(c.data, at + 12, 50.0f);
+        } else if (velo) {
           store(c.data, at + 12, 50.0f);
           store(c.data, at + 16, static_cast<std::uint16_t>(ring));
           store(c.data, at + 18, static_cast<float>(t - period));
