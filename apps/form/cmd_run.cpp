@@ -132,7 +132,8 @@ void add_run_command(CLI::App& app) {
   sub->add_option("--max-range", args->max_range, "ignore returns farther than this [m] (default 100)");
   sub->add_option("--start", args->start, "skip this many scans first");
   sub->add_option("-n,--max-scans", args->max_scans, "stop after this many scans (0 = all)");
-  sub->add_option("-j,--threads", args->threads, "worker threads (0 = all cores)");
+  sub->add_option("-j,--threads", args->threads,
+                  "worker threads (0 = all cores; fewer than the cores leaves one to read the next scan meanwhile)");
   sub->add_option("--budget-ms", args->budget_ms,
                   "real-time budget per scan [ms]: later scans use fewer features and ICP iterations when over it "
                   "(0 = off, the default; results then depend on the machine)");
