@@ -39,14 +39,20 @@ inline double fast_atan2(double y, double x) {
 // Azimuth of a point: atan2(y, x) in [-pi, pi].
 inline double azimuth(const Eigen::Vector3f& p) { return fast_atan2(static_cast<double>(p.y()), static_cast<double>(p.x())); }
 
-inline double wrap_pi(double a) {
-  a = std::fmod(a + kPi, kTwoPi);
+// a modulo 2 pi into [0, 2 pi), as fmod then + 2 pi below 0; within two turns by one exact
+// subtraction instead (Sterbenz), which gives the same bits without fmod's cost.
+inline double mod_two_pi(double a) {
+  if (a >= kTwoPi && a < 2.0 * kTwoPi) {
+    a -= kTwoPi;
+  } else if (!(a >= -kTwoPi && a < kTwoPi)) {
+    a = std::fmod(a, kTwoPi);
+  }
   if (a < 0) a += kTwoPi;
-  return a - kPi;
+  return a;
 }
+inline double wrap_pi(double a) { return mod_two_pi(a + kPi) - kPi; }
 inline double wrap_two_pi(double a) {
-  a = std::fmod(a, kTwoPi);
-  if (a < 0) a += kTwoPi;
+  a = mod_two_pi(a);
   return a >= kTwoPi ? 0.0 : a;
 }
 
