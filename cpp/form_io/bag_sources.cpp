@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <functional>
+#include <vector>
 
 #include "form/error.hpp"
 #include "form_io/cdr.hpp"
@@ -121,7 +122,7 @@ class BagScanSource : public ScanSource {
       : reader_(open()), organize_(organize_options(options)), kind_(std::move(kind)) {
     topic_ = choose_pointcloud_topic(reader_->topics(), options.topic, reader_->path());
     reader_->select(topic_);
-    if (organize_.rows <= 0) organize_.rows = scanlines_from_first_sweeps(open);
+    peek_at_first_sweeps(open, options.rate_hz <= 0.0);
   }
 
   std::optional<Frame> next() override {
@@ -145,13 +146,18 @@ class BagScanSource : public ScanSource {
   std::optional<size_t> size_hint() const override { return reader_->selected_count(); }
 
  private:
-  // Clouds without rings, organized layout or beam table have their scanlines recovered one by
-  // one, and a sweep whose top beam saw only sky has one less (its scan would be skipped for its
-  // grid). The most scanlines found in the first 8 sweeps fix the row count (the missing ones
-  // become empty rows). 0 when the clouds carry their rows; unreadable messages are left for
-  // next() to report.
-  int scanlines_from_first_sweeps(const std::function<std::unique_ptr<Reader>()>& open) {
+  // A second reader looks at the first 8 sweeps, for what one sweep cannot tell:
+  // - the sweep rate (without --rate), from the median spacing of their stamps: point times
+  //   taken from the azimuth span one period, and 10 Hz assumed for a 20 Hz sensor would
+  //   deskew every sweep twice over;
+  // - the row count of clouds without rings, organized layout or beam table: their scanlines
+  //   are recovered one by one, and a sweep whose top beam saw only sky has one less (its scan
+  //   would be skipped for its grid); the most found fixes it, missing ones become empty rows.
+  // Unreadable messages are left for next() to report.
+  void peek_at_first_sweeps(const std::function<std::unique_ptr<Reader>()>& open, bool infer_rate) {
+    std::vector<double> stamps;
     int rows = 0;
+    bool rows_known = organize_.rows > 0;
     try {
       std::unique_ptr<Reader> peek = open();
       peek->select(topic_);
@@ -159,8 +165,13 @@ class BagScanSource : public ScanSource {
       for (int k = 0; k < 8 && peek->next(m); ++k) {
         const PointCloud2 cloud = m.encoding == MessageEncoding::Cdr ? decode_cdr_pointcloud2(m.data, m.size, m.origin)
                                                                      : decode_ros1_pointcloud2(m.data, m.size, m.origin);
+        stamps.push_back(cloud.stamp);
+        if (rows_known) continue;
         RawCloud raw = to_raw_cloud(cloud, m.origin);
-        if (!raw.ring.empty() || raw.rows > 0 || !raw.beam_elevation.empty()) return 0;
+        if (!raw.ring.empty() || raw.rows > 0 || !raw.beam_elevation.empty()) {
+          rows_known = true;  // the clouds carry their rows
+          continue;
+        }
         normalize_times(raw);
         if (count_usable_points(raw, organize_) == 0) continue;
         rows = std::max(rows, organize(raw, organize_).rows);
@@ -168,7 +179,18 @@ class BagScanSource : public ScanSource {
     } catch (const form::Error&) {
       // Reported by next() when the run reaches it.
     }
-    return rows;
+    if (!rows_known && rows > 0) organize_.rows = rows;
+    if (infer_rate) {
+      std::vector<double> gaps;
+      for (size_t k = 1; k < stamps.size(); ++k) {
+        if (stamps[k] > stamps[k - 1]) gaps.push_back(stamps[k] - stamps[k - 1]);
+      }
+      if (!gaps.empty()) {
+        std::nth_element(gaps.begin(), gaps.begin() + static_cast<long>(gaps.size() / 2), gaps.end());
+        const double rate = 1.0 / gaps[gaps.size() / 2];
+        if (rate >= 1.0 && rate <= 100.0) organize_.rate_hz = rate;
+      }
+    }
   }
 
   std::unique_ptr<Reader> reader_;

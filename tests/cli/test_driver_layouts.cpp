@@ -27,6 +27,7 @@ struct Case {
   double start_deg;
   Layout layout;
   const char* container;  // "ros1", "mcap", "ros2" or "kitti"
+  double rate_hz = 10.0;
 };
 
 form::sim::SimOptions drive(const Case& c) {
@@ -39,6 +40,7 @@ form::sim::SimOptions drive(const Case& c) {
   o.seed = 2;
   o.clockwise = c.clockwise;
   o.start_azimuth_deg = c.start_deg;
+  o.rate_hz = c.rate_hz;
   return o;
 }
 
@@ -132,6 +134,7 @@ INSTANTIATE_TEST_SUITE_P(
                       Case{"xyz_hdl64_cw_270", "hdl64", 1024, true, 270.0, Layout::Xyz, "ros1"},
                       Case{"xyz_vlp16_ccw_30", "vlp16", 900, false, 30.0, Layout::Xyz, "mcap"},
                       Case{"velodyne_xyz_vlp16_cw_200", "vlp16", 900, true, 200.0, Layout::VelodyneXyz, "ros1"},
+                      Case{"xyz_vlp16_20hz", "vlp16", 900, true, 0.0, Layout::Xyz, "ros2", 20.0},
                       Case{"kitti_vlp16_cw_135", "vlp16", 900, true, 135.0, Layout::Xyz, "kitti"}),
     [](const ::testing::TestParamInfo<Case>& info) { return std::string(info.param.name); });
 
