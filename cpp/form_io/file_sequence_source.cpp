@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "form/error.hpp"
 #include "form_io/organize.hpp"
@@ -32,6 +33,7 @@ class FileSequenceSource : public ScanSource {
       throw form::Error(seq_.root + ": poses file has " + std::to_string(seq_.poses.size()) + " poses for " +
                         std::to_string(seq_.files.size()) + " scans");
     }
+    rate_given_ = options.rate_hz > 0;
     rate_ = options.rate_hz > 0 ? options.rate_hz : rate_from_stamps(seq_.stamps);
     if (!(rate_ > 0)) rate_ = 10.0;
     organize_ = organize_options(options, rate_);
@@ -57,7 +59,12 @@ class FileSequenceSource : public ScanSource {
   std::string description() const override {
     std::string s = seq_.kind + " " + seq_.root + " (" + std::to_string(seq_.files.size()) + " scans";
     if (first_) s += ", " + std::to_string(first_->scan.rows) + " x " + std::to_string(first_->scan.cols);
-    if (!seq_.stamps.empty()) s += ", stamps from times.txt";
+    if (!seq_.stamps.empty()) {
+      s += ", stamps from times.txt";
+    } else if (!stamps_from_points_) {
+      // Nothing says when the scans were taken: say what is assumed, and how to change it.
+      s += fmt_rate(rate_) + (rate_given_ ? " (--rate)" : " assumed (no times.txt; --rate sets it)");
+    }
     if (!seq_.poses.empty()) s += ", " + std::to_string(seq_.poses.size()) + " reference poses";
     return s + ")";
   }
@@ -77,6 +84,7 @@ class FileSequenceSource : public ScanSource {
   Frame read(size_t i) {
     RawCloud cloud = seq_.read(seq_.files[i]);
     const bool absolute_times = !cloud.time.empty() && std::isfinite(cloud.time.front()) && cloud.time.front() > 1e5;
+    stamps_from_points_ = stamps_from_points_ || (seq_.stamps.empty() && absolute_times);
     if (!seq_.stamps.empty()) cloud.stamp = seq_.stamps[i];
     else if (!absolute_times) cloud.stamp = static_cast<double>(i) / rate_;
     const bool unorganized = cloud.cols <= 0 && cloud.column.empty();
@@ -109,7 +117,16 @@ class FileSequenceSource : public ScanSource {
     return rows;
   }
 
+  // ", stamps every 0.1 s (10 Hz)"
+  static std::string fmt_rate(double rate) {
+    char text[64];
+    std::snprintf(text, sizeof(text), ", stamps every %.4g s (%.4g Hz)", 1.0 / rate, rate);
+    return text;
+  }
+
   FileSequence seq_;
+  bool rate_given_ = false;
+  bool stamps_from_points_ = false;  // absolute point times gave the stamps
   double rate_ = 10.0;
   OrganizeOptions organize_;
   std::optional<Frame> first_;

@@ -2,6 +2,8 @@
 // with stamps from times.txt and reference poses from poses.txt; corrupt parts name the file.
 #include <gtest/gtest.h>
 
+#include <filesystem>
+
 #include <cmath>
 
 #include "form/error.hpp"
@@ -81,6 +83,16 @@ TEST(KittiReader, ReadsWhatTheWriterWrites) {
   ASSERT_TRUE(first);
   EXPECT_EQ(first->scan.rows, 32);
   EXPECT_NEAR(first->stamp, 100.0, 1e-9);
+  EXPECT_NE(source->description().find("stamps from times.txt"), std::string::npos) << source->description();
+  // Without times.txt nothing says when the scans were taken: the description says what is assumed.
+  std::filesystem::remove(dir.path + "/times.txt");
+  auto untimed = form::io::open_source(dir.path, options);
+  EXPECT_NE(untimed->description().find("stamps every 0.1 s (10 Hz) assumed (no times.txt; --rate sets it)"),
+            std::string::npos)
+      << untimed->description();
+  options.rate_hz = 20.0;
+  auto given = form::io::open_source(dir.path, options);
+  EXPECT_NE(given->description().find("stamps every 0.05 s (20 Hz) (--rate)"), std::string::npos) << given->description();
 }
 
 TEST(KittiReader, CorruptPartsNameTheFile) {
