@@ -167,14 +167,9 @@ class BagScanSource : public ScanSource {
                                                                      : decode_ros1_pointcloud2(m.data, m.size, m.origin);
         stamps.push_back(cloud.stamp);
         if (rows_known) continue;
-        RawCloud raw = to_raw_cloud(cloud, m.origin);
-        if (!raw.ring.empty() || raw.rows > 0 || !raw.beam_elevation.empty()) {
-          rows_known = true;  // the clouds carry their rows
-          continue;
-        }
-        normalize_times(raw);
-        if (count_usable_points(raw, organize_) == 0) continue;
-        rows = std::max(rows, organize(raw, organize_).rows);
+        const int found = recovered_scanlines(to_raw_cloud(cloud, m.origin), organize_);
+        rows_known = found < 0;  // the clouds carry their rows
+        rows = std::max(rows, found);
       }
     } catch (const form::Error&) {
       // Reported by next() when the run reaches it.

@@ -105,11 +105,9 @@ class FileSequenceSource : public ScanSource {
     for (size_t k = 0; k < samples; ++k) {
       const size_t i = samples == 1 ? 0 : k * (n - 1) / (samples - 1);
       try {
-        RawCloud cloud = seq_.read(seq_.files[i]);
-        if (!cloud.ring.empty() || cloud.rows > 0 || !cloud.beam_elevation.empty()) return 0;
-        normalize_times(cloud);
-        if (count_usable_points(cloud, organize_) == 0) continue;
-        rows = std::max(rows, organize(cloud, organize_).rows);
+        const int found = recovered_scanlines(seq_.read(seq_.files[i]), organize_);
+        if (found < 0) return 0;  // the files carry their rows
+        rows = std::max(rows, found);
       } catch (const form::Error&) {
         // An unreadable or bad file is reported when the run reaches it.
       }

@@ -121,6 +121,13 @@ Frame make_frame(RawCloud cloud, const OrganizeOptions& options, int index) {
   return frame;
 }
 
+int recovered_scanlines(RawCloud cloud, const OrganizeOptions& options) {
+  if (!cloud.ring.empty() || cloud.rows > 0 || !cloud.beam_elevation.empty()) return -1;
+  normalize_times(cloud);
+  if (count_usable_points(cloud, options) == 0) return 0;
+  return organize(cloud, options).rows;
+}
+
 std::unique_ptr<ScanSource> open_source(const std::string& path, const SourceOptions& options) {
   std::error_code ec;
   if (!fs::exists(path, ec)) throw form::Error(path + ": no such file or folder");

@@ -74,4 +74,9 @@ OrganizeOptions organize_options(const SourceOptions& options, double default_ra
 // no usable point, form::Error on inconsistent data.
 Frame make_frame(RawCloud cloud, const OrganizeOptions& options, int index);
 
+// Scanlines organize() recovers from `cloud` with `options`; -1 when the cloud carries its rows
+// (ring field, organized layout or beam table), 0 when it has no usable point. Sources use the
+// most over a few sweeps as the row count: one sweep's top beam may have seen only sky.
+int recovered_scanlines(RawCloud cloud, const OrganizeOptions& options);
+
 }  // namespace form::io

@@ -29,6 +29,22 @@ Eigen::Vector3f point_at(int grid_row, int col, int rows, int cols) {
 
 io::Pc2Field field(const char* name, std::uint32_t offset, std::uint8_t type) { return {name, offset, type, 1}; }
 
+// Field layouts of the drivers (offsets in bytes; see bag_writers.hpp).
+std::vector<io::Pc2Field> ouster_fields(bool organized) {
+  return {field("x", 0, io::kFloat32),  field("y", 4, io::kFloat32),       field("z", 8, io::kFloat32),
+          field("intensity", 16, io::kFloat32), field("t", 20, io::kUint32), field("reflectivity", 24, io::kUint16),
+          field("ring", 26, organized ? io::kUint16 : io::kUint8), field("ambient", 28, io::kUint16),
+          field("range", 32, io::kUint32)};
+}
+std::vector<io::Pc2Field> velodyne_fields() {
+  return {field("x", 0, io::kFloat32), field("y", 4, io::kFloat32), field("z", 8, io::kFloat32),
+          field("intensity", 12, io::kFloat32), field("ring", 16, io::kUint16), field("time", 18, io::kFloat32)};
+}
+std::vector<io::Pc2Field> hesai_fields() {
+  return {field("x", 0, io::kFloat32), field("y", 4, io::kFloat32), field("z", 8, io::kFloat32),
+          field("intensity", 16, io::kFloat32), field("timestamp", 24, io::kFloat64), field("ring", 32, io::kUint16)};
+}
+
 }  // namespace
 
 io::PointCloud2 Cloud::view() const {
@@ -65,10 +81,7 @@ Cloud make_cloud(Layout layout, int rows, int cols, std::uint32_t sec, std::uint
     c.height = organized ? static_cast<std::uint32_t>(rows) : 1u;
     c.width = static_cast<std::uint32_t>(organized ? cols : rows * cols);
     c.point_step = 48;
-    c.fields = {field("x", 0, io::kFloat32),  field("y", 4, io::kFloat32),       field("z", 8, io::kFloat32),
-                field("intensity", 16, io::kFloat32), field("t", 20, io::kUint32), field("reflectivity", 24, io::kUint16),
-                field("ring", 26, organized ? io::kUint16 : io::kUint8), field("ambient", 28, io::kUint16),
-                field("range", 32, io::kUint32)};
+    c.fields = ouster_fields(organized);
     c.row_step = c.width * c.point_step;
     c.data.assign(static_cast<std::size_t>(c.row_step) * c.height, 0);
     e.rows = organized ? rows : 0;
@@ -98,11 +111,9 @@ Cloud make_cloud(Layout layout, int rows, int cols, std::uint32_t sec, std::uint
     const bool velo = layout == Layout::Velodyne;
     c.point_step = velo ? 22 : 48;
     if (velo) {
-      c.fields = {field("x", 0, io::kFloat32), field("y", 4, io::kFloat32), field("z", 8, io::kFloat32),
-                  field("intensity", 12, io::kFloat32), field("ring", 16, io::kUint16), field("time", 18, io::kFloat32)};
+      c.fields = velodyne_fields();
     } else {
-      c.fields = {field("x", 0, io::kFloat32), field("y", 4, io::kFloat32), field("z", 8, io::kFloat32),
-                  field("intensity", 16, io::kFloat32), field("timestamp", 24, io::kFloat64), field("ring", 32, io::kUint16)};
+      c.fields = hesai_fields();
     }
     for (int col = 0; col < cols; ++col) {
       for (int k = 0; k < rows; ++k) {
@@ -191,10 +202,7 @@ Cloud sweep_cloud(Layout layout, const form::Scan& scan, double stamp, double pe
     c.height = organized ? static_cast<std::uint32_t>(rows) : 1u;
     c.width = static_cast<std::uint32_t>(organized ? cols : rows * cols);
     c.point_step = 48;
-    c.fields = {field("x", 0, io::kFloat32),  field("y", 4, io::kFloat32),       field("z", 8, io::kFloat32),
-                field("intensity", 16, io::kFloat32), field("t", 20, io::kUint32), field("reflectivity", 24, io::kUint16),
-                field("ring", 26, organized ? io::kUint16 : io::kUint8), field("ambient", 28, io::kUint16),
-                field("range", 32, io::kUint32)};
+    c.fields = ouster_fields(organized);
     for (int i = 0; i < rows * cols; ++i) {
       const int g = organized ? i / cols : i % rows;
       const int col = organized ? i % cols : i / rows;
@@ -219,11 +227,9 @@ Cloud sweep_cloud(Layout layout, const form::Scan& scan, double stamp, double pe
       c.fields = {field("x", 0, io::kFloat32), field("y", 4, io::kFloat32), field("z", 8, io::kFloat32),
                   field("intensity", 12, io::kFloat32)};
     } else if (velo) {
-      c.fields = {field("x", 0, io::kFloat32), field("y", 4, io::kFloat32), field("z", 8, io::kFloat32),
-                  field("intensity", 12, io::kFloat32), field("ring", 16, io::kUint16), field("time", 18, io::kFloat32)};
+      c.fields = velodyne_fields();
     } else {
-      c.fields = {field("x", 0, io::kFloat32), field("y", 4, io::kFloat32), field("z", 8, io::kFloat32),
-                  field("intensity", 16, io::kFloat32), field("timestamp", 24, io::kFloat64), field("ring", 32, io::kUint16)};
+      c.fields = hesai_fields();
     }
     for (int col = 0; col < cols; ++col) {
       for (int k = 0; k < rows; ++k) {

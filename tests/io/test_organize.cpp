@@ -175,6 +175,18 @@ TEST(Organize, NoRingRowMajorRecoversRingsFromAzimuthWraps) {
   }
 }
 
+// Organized at 10 Hz without a time field: every point in its exact cell, with the time of its
+// column from the azimuth.
+void expect_grid_and_azimuth_times(const RawCloud& cloud, const Synthetic& s, const std::vector<Cell>& order) {
+  form::io::OrganizeOptions options;
+  options.rate_hz = 10.0;
+  const form::Scan scan = form::io::organize(cloud, options);
+  expect_grid(scan, s, order);
+  for (const Cell& c : order) {
+    ASSERT_NEAR(scan.times[static_cast<size_t>(scan.index(c.r, c.c))], 0.1 * c.c / s.cols, 1e-6) << c.r << " " << c.c;
+  }
+}
+
 TEST(Organize, TopRingWithoutReturnStraightAheadDoesNotMoveTheSweepStart) {
   // KITTI order, but the top rings see sky over the first columns: the first stored point is
   // not the sweep start. Rings, columns and azimuth times must still be exact.
@@ -191,13 +203,7 @@ TEST(Organize, TopRingWithoutReturnStraightAheadDoesNotMoveTheSweepStart) {
     SCOPED_TRACE("direction " + std::to_string(direction));
     const std::vector<int> rings = form::io::rings_from_azimuth_wraps(cloud.xyz);
     for (size_t i = 0; i < order.size(); ++i) ASSERT_EQ(rings[i], order[i].r) << "point " << i;
-    form::io::OrganizeOptions options;
-    options.rate_hz = 10.0;
-    const form::Scan scan = form::io::organize(cloud, options);  // columns inferred: 512
-    expect_grid(scan, s, order);
-    for (const Cell& c : order) {
-      ASSERT_NEAR(scan.times[static_cast<size_t>(scan.index(c.r, c.c))], 0.1 * c.c / s.cols, 1e-6) << c.r << " " << c.c;
-    }
+    expect_grid_and_azimuth_times(cloud, s, order);  // columns inferred: 512
   }
 }
 
@@ -219,17 +225,10 @@ TEST(Organize, TopRingsThatSeeOnlyTheEndOfTheTurnKeepTheSweepStart) {
       if (r == 1) return c >= 840;
       return (r * 7 + c * 3) % 11 != 0;
     });
-    const RawCloud cloud = make_cloud(s, order, false);
     SCOPED_TRACE("direction " + std::to_string(direction));
     // The storage order alone merges the two top rings (no wrap between them); their shared
     // azimuth cells hand the rows to the elevation clusters.
-    form::io::OrganizeOptions options;
-    options.rate_hz = 10.0;
-    const form::Scan scan = form::io::organize(cloud, options);
-    expect_grid(scan, s, order);
-    for (const Cell& c : order) {
-      ASSERT_NEAR(scan.times[static_cast<size_t>(scan.index(c.r, c.c))], 0.1 * c.c / s.cols, 1e-6) << c.r << " " << c.c;
-    }
+    expect_grid_and_azimuth_times(make_cloud(s, order, false), s, order);
   }
 }
 
