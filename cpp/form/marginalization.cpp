@@ -11,9 +11,10 @@ LinearTerm marginalize(const Window& window, const Terms& terms, const std::vect
   for (const PairFactor* f : terms.factors) {
     const int a = window.slot(f->query_scan), b = window.slot(f->map_scan);
     if (a < 0 || b < 0) continue;
-    // A linked sweep's keypoints also move with its next pose (joint deskew).
-    for (int s : {a, b, window.next(a), window.next(b)})
-      if (s >= 0) involved[static_cast<size_t>(s)] = 1;
+    // A linked sweep's keypoints also move with the other nodes of its curve (joint deskew).
+    for (int side : {a, b})
+      for (int s : curve_slots(window, side))
+        if (s >= 0) involved[static_cast<size_t>(s)] = 1;
   }
   for (const LinearTerm* t : terms.linear) {
     for (int id : t->scans) {

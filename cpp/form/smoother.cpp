@@ -18,7 +18,10 @@ struct Chunk {
   const PairFactor* factor;
   int qslot, mslot;
   int planar_begin, planar_end, point_begin, point_end;
-  int qnext = -1, mnext = -1;  // linked next slots (joint deskew)
+  // Joint deskew: the slots of each side's curve nodes (own first, SweepCurve order; -1
+  // where a side has fewer), or none when neither side is linked.
+  std::array<int, kSweepNodes> qnodes{-1, -1, -1, -1}, mnodes{-1, -1, -1, -1};
+  bool linked() const { return qnodes[1] >= 0 || mnodes[1] >= 0; }
 };
 constexpr int kChunk = 1024;
 
@@ -28,7 +31,7 @@ std::vector<Chunk> make_chunks(const Window& w, const Terms& terms) {
     const int qs = w.slot(f->query_scan), ms = w.slot(f->map_scan);
     if (qs < 0 || ms < 0) continue;
     const int np = static_cast<int>(f->planar.size()), nq = static_cast<int>(f->point.size());
-    const int qn = w.next(qs), mn = w.next(ms);
+    const std::array<int, kSweepNodes> qn = curve_slots(w, qs), mn = curve_slots(w, ms);
     for (int b = 0; b < np; b += kChunk) chunks.push_back({f, qs, ms, b, std::min(np, b + kChunk), 0, 0, qn, mn});
     for (int b = 0; b < nq; b += kChunk) chunks.push_back({f, qs, ms, 0, 0, b, std::min(nq, b + kChunk), qn, mn});
   }
@@ -97,11 +100,23 @@ Sides sweep_sides(const Window& w, const std::vector<Pose>& poses) {
 
 }  // namespace
 
+std::array<int, kSweepNodes> curve_slots(const Window& w, int slot) {
+  std::array<int, kSweepNodes> out{slot, -1, -1, -1};
+  if (w.links.empty()) return out;
+  const SweepLink& l = w.links[static_cast<size_t>(slot)];
+  if (l.next < 0) return out;  // fixed features
+  size_t n = 1;
+  for (const int s : {l.next, l.prev, l.next2})
+    if (s >= 0) out[n++] = s;
+  return out;
+}
+
 SweepCurve sweep_curve(const Window& w, const std::vector<Pose>& poses, int slot) {
   const SweepLink& l = w.links[static_cast<size_t>(slot)];
   const Pose& X = poses[static_cast<size_t>(slot)];
   SweepCurve c;
   c.nodes = 1;
+  // The order of curve_slots.
   const std::array<int, 3> at = {l.next, l.prev, l.next2};
   for (size_t j = 0; j < at.size(); ++j) {
     if (at[j] < 0) continue;
@@ -132,7 +147,7 @@ DenseSystem linearize(const Window& w, const Terms& terms) {
     const Features& map = *sides.features[static_cast<size_t>(c.mslot)];
     const Pose& Xq = w.poses[static_cast<size_t>(c.qslot)];
     const Pose& Xm = w.poses[static_cast<size_t>(c.mslot)];
-    if (c.qnext < 0 && c.mnext < 0) {
+    if (!c.linked()) {
       parts[i] = linearize_pair(planar_of(c), point_of(c), query, map, Xq, Xm, terms.weight, terms.point_weight,
                                 terms.robust);
     } else {
@@ -144,7 +159,7 @@ DenseSystem linearize(const Window& w, const Terms& terms) {
   // Serial, ordered accumulation: deterministic whatever the thread count.
   for (size_t i = 0; i < chunks.size(); ++i) {
     const Chunk& c = chunks[i];
-    if (c.qnext < 0 && c.mnext < 0) {
+    if (!c.linked()) {
       const int q = 6 * c.qslot, m = 6 * c.mslot;
       const PairLinearization& p = parts[i];
       sys.H.block<6, 6>(q, q) += p.H.block<6, 6>(0, 0);
@@ -157,13 +172,15 @@ DenseSystem linearize(const Window& w, const Terms& terms) {
       sys.factor_cost += p.cost;
       continue;
     }
-    // Blocks [query, query next, map, map next]; two of them may be the same slot.
-    const std::array<int, 4> slot = {c.qslot, c.qnext, c.mslot, c.mnext};
+    // Blocks: the query's nodes, then the map's; several of them may be the same slot.
+    std::array<int, 2 * kSweepNodes> slot{};
+    std::copy(c.qnodes.begin(), c.qnodes.end(), slot.begin());
+    std::copy(c.mnodes.begin(), c.mnodes.end(), slot.begin() + kSweepNodes);
     const SweepPairLinearization& p = linked[i];
-    for (int a = 0; a < 4; ++a) {
+    for (int a = 0; a < 2 * kSweepNodes; ++a) {
       if (slot[a] < 0) continue;
       sys.g.segment<6>(6 * slot[a]) += p.g.segment<6>(6 * a);
-      for (int b = 0; b < 4; ++b) {
+      for (int b = 0; b < 2 * kSweepNodes; ++b) {
         if (slot[b] >= 0) sys.H.block<6, 6>(6 * slot[a], 6 * slot[b]) += p.H.block<6, 6>(6 * a, 6 * b);
       }
     }

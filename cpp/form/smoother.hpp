@@ -62,6 +62,9 @@ struct Window {
 };
 // The sweep's motion at `poses`: the polynomial through its linked poses.
 SweepCurve sweep_curve(const Window& w, const std::vector<Pose>& poses, int slot);
+// The slots of that curve's nodes in its order (the sweep's own first; -1 past the last,
+// and only the own slot for a sweep that is not linked).
+std::array<int, 4> curve_slots(const Window& w, int slot);
 
 struct Terms {
   std::vector<const PairFactor*> factors;

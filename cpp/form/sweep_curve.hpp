@@ -43,6 +43,7 @@ class SweepMotion {
   double own_weight(double tau) const { return basis(0, tau); }
   double next_weight(double tau) const { return basis(1, tau); }
   double weight(int node, double tau) const { return basis(node, tau); }  // node < nodes
+  int nodes() const { return nodes_; }
 
  private:
   double basis(int node, double tau) const;

@@ -8,19 +8,27 @@ namespace form {
 
 namespace {
 
+using Weights = std::array<double, kSweepNodes>;
+constexpr Weights kUnlinked = {1.0, 0.0, 0.0, 0.0};
+
 // A keypoint of one side as the residual sees it: (point, normal) and, when linked, the
-// weights of the own and the next pose and the sensor's offset from the
-// sweep start at the keypoint's time (the lever arm its rotation turns about).
+// weights of the curve's nodes and the sensor's offset from the sweep start at the
+// keypoint's time (the lever arm its rotation turns about).
 struct SidePoint {
   Eigen::Vector3d p, n;
-  double own = 1.0, next = 0.0;
+  Weights w = kUnlinked;
   Eigen::Vector3d offset = Eigen::Vector3d::Zero();
 };
 
+Weights node_weights(const SweepSide& side, double tau) {
+  Weights w{};
+  for (int j = 0; j < side.nodes(); ++j) w[static_cast<size_t>(j)] = side.motion.weight(j, tau);
+  return w;
+}
+
 // A linked side's weights and offset at the keypoint's time.
 SidePoint with_motion(const SweepSide& side, double tau, SidePoint s) {
-  s.own = side.motion.own_weight(tau);
-  s.next = side.motion.next_weight(tau);
+  s.w = node_weights(side, tau);
   s.offset = side.motion.offset(tau);
   return s;
 }
@@ -44,11 +52,10 @@ int time_bin(const SweepSide& side, double tau) {
   const int b = static_cast<int>(tau / side.motion.span() * kBins);
   return std::clamp(b, 0, kBins - 1);
 }
-// The own and next weights at a bin's centre ({1, 0} unlinked).
-std::array<double, 2> bin_weights(const SweepSide& side, int bin) {
-  if (!side.linked()) return {1.0, 0.0};
-  const double tau = (bin + 0.5) * side.motion.span() / kBins;
-  return {side.motion.own_weight(tau), side.motion.next_weight(tau)};
+// The nodes' weights at a bin's centre.
+Weights bin_weights(const SweepSide& side, int bin) {
+  if (!side.linked()) return kUnlinked;
+  return node_weights(side, (bin + 0.5) * side.motion.span() / kBins);
 }
 
 }  // namespace
@@ -59,10 +66,12 @@ SweepPairLinearization linearize_sweep_pair(std::span<const Match> planar, std::
                                             const RobustLoss& loss, const SweepSide& qside, const SweepSide& mside) {
   SweepPairLinearization out;
   const bool robust = loss.active();
-  // The gradient is exact, match by match. The Hessian only steers the steps, so it is
-  // accumulated per pair of time bins (of the query's and the map's keypoint) on the
-  // 12 columns [J_q, J_m], as factors.cpp does, and spread over the four poses with the
-  // weights at the bins' centres, a 12-column product per match instead of 24 (one bin
+  // The gradient is exact to first order, match by match, over every node of both curves
+  // (leaving out the outer nodes of a cubic, as before 2026-12-13, overstated a mid-sweep
+  // keypoint's pull on the own and next poses by 1/8). The Hessian only steers the steps,
+  // so it is accumulated per pair of time bins (of the query's and the map's keypoint) on
+  // the 12 columns [J_q, J_m], as factors.cpp does, and spread over the nodes with the
+  // weights at the bins' centres, a 12-column product per match instead of 48 (one bin
   // took 10 LM iterations where four take 3.4, measured on a campus walk).
   constexpr int kRows = 96;
   Eigen::Matrix<double, kRows, 12> J;
@@ -76,12 +85,16 @@ SweepPairLinearization linearize_sweep_pair(std::span<const Match> planar, std::
   auto spread = [&](int pair) {
     fold();
     H12.triangularView<Eigen::StrictlyLower>() = H12.transpose();
-    const std::array<double, 2> a = bin_weights(qside, pair / kBins), b = bin_weights(mside, pair % kBins);
-    const std::array<double, 4> c = {a[0], a[1], b[0], b[1]};
-    for (int i = 0; i < 4; ++i) {
-      for (int j = 0; j < 4; ++j) {
+    const Weights a = bin_weights(qside, pair / kBins), b = bin_weights(mside, pair % kBins);
+    std::array<double, 2 * kSweepNodes> c{};
+    std::copy(a.begin(), a.end(), c.begin());
+    std::copy(b.begin(), b.end(), c.begin() + kSweepNodes);
+    for (int i = 0; i < 2 * kSweepNodes; ++i) {
+      if (c[static_cast<size_t>(i)] == 0.0) continue;
+      for (int j = 0; j < 2 * kSweepNodes; ++j) {
+        if (c[static_cast<size_t>(j)] == 0.0) continue;
         out.H.block<6, 6>(6 * i, 6 * j) += (c[static_cast<size_t>(i)] * c[static_cast<size_t>(j)]) *
-                                           H12.block<6, 6>(6 * (i / 2), 6 * (j / 2));
+                                           H12.block<6, 6>(6 * (i / kSweepNodes), 6 * (j / kSweepNodes));
       }
     }
     H12.setZero();
@@ -138,10 +151,11 @@ SweepPairLinearization linearize_sweep_pair(std::span<const Match> planar, std::
         Jm.head<3>() -= b.n.cross(b.offset).transpose();
         const double sw = row_scale(planar_weight, planar_weight * res * res, loss.planar_scale);
         const double gr = sw * sw * res;
-        out.g.segment<6>(0) += (gr * a.own) * Jq.transpose();
-        out.g.segment<6>(6) += (gr * a.next) * Jq.transpose();
-        out.g.segment<6>(12) += (gr * b.own) * Jm.transpose();
-        out.g.segment<6>(18) += (gr * b.next) * Jm.transpose();
+        const Vector6d gq = gr * Jq.transpose(), gm = gr * Jm.transpose();
+        for (int j = 0; j < kSweepNodes; ++j) {
+          out.g.segment<6>(6 * j) += a.w[static_cast<size_t>(j)] * gq;
+          out.g.segment<6>(6 * (kSweepNodes + j)) += b.w[static_cast<size_t>(j)] * gm;
+        }
         J.row(rows) << sw * Jq, sw * Jm;
         if (++rows == kRows) fold();
       });
@@ -157,10 +171,11 @@ SweepPairLinearization linearize_sweep_pair(std::span<const Match> planar, std::
         Jm3.leftCols<3>() -= Xm.linear() * skew(b.offset);
         const double sw = row_scale(point_weight, point_weight * res.squaredNorm(), loss.point_scale);
         const Eigen::Vector3d gr = (sw * sw) * res;
-        out.g.segment<6>(0) += a.own * (Jq3.transpose() * gr);
-        out.g.segment<6>(6) += a.next * (Jq3.transpose() * gr);
-        out.g.segment<6>(12) += b.own * (Jm3.transpose() * gr);
-        out.g.segment<6>(18) += b.next * (Jm3.transpose() * gr);
+        const Vector6d gq = Jq3.transpose() * gr, gm = Jm3.transpose() * gr;
+        for (int j = 0; j < kSweepNodes; ++j) {
+          out.g.segment<6>(6 * j) += a.w[static_cast<size_t>(j)] * gq;
+          out.g.segment<6>(6 * (kSweepNodes + j)) += b.w[static_cast<size_t>(j)] * gm;
+        }
         J.block<3, 6>(rows, 0) = sw * Jq3;
         J.block<3, 6>(rows, 6) = sw * Jm3;
         rows += 3;

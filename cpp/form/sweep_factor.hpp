@@ -1,11 +1,10 @@
 #pragma once
 // Beyond the paper (Config::joint_deskew): the pair factor of Eqs. (3) and (4) when its
-// scans are deskewed with the chord to their next window pose. A keypoint measured at
-// time tau lies on the pose interpolated between the two (SweepCurve; for constant velocity
-// alpha = tau / dt of the way), so to first order its residual moves with
-// L0(tau) d_X + L1(tau) d_Xnext instead of d_X alone (L: the curve's Lagrange weights; the
-// small weights of the outer nodes of a quadratic or cubic curve are left out): the sweep's
-// motion is solved with the poses instead of being fixed before the solve.
+// scans are deskewed along the curve through their window poses (SweepCurve). A keypoint
+// measured at time tau lies on the pose the curve gives there, so to first order its
+// residual moves with sum_j L_j(tau) d_X_j over the curve's nodes (L: its Lagrange weights)
+// instead of d_X alone: the sweep's motion is solved with the poses instead of being fixed
+// before the solve.
 #include <span>
 
 #include "form/deskew.hpp"
@@ -20,18 +19,22 @@ struct SweepSide {
   const FeatureTimes* times = nullptr;
   SweepMotion motion;
   bool linked() const { return times != nullptr; }
+  int nodes() const { return linked() ? motion.nodes() : 1; }
 };
 
-using Matrix24d = Eigen::Matrix<double, 24, 24>;
-using Vector24d = Eigen::Matrix<double, 24, 1>;
+// Up to four curve nodes per side: the own pose, then the others in SweepCurve order.
+constexpr int kSweepNodes = 4;
+constexpr int kSweepDim = 6 * 2 * kSweepNodes;
+using MatrixSweep = Eigen::Matrix<double, kSweepDim, kSweepDim>;
+using VectorSweep = Eigen::Matrix<double, kSweepDim, 1>;
 
-// Gauss-Newton terms over [d_query; d_query_next; d_map; d_map_next] (an unlinked side's
-// next block is zero), with `query` and `map` the keypoints deskewed at the current poses
-// (a linked side's along its motion). The residuals, cost and robust weights are those of
-// linearize_pair, whose pair_cost is also this factor's cost.
+// Gauss-Newton terms over the query's nodes then the map's, 6 each (blocks of nodes a
+// side does not have are zero), with `query` and `map` the keypoints deskewed at the
+// current poses (a linked side's along its motion). The residuals, cost and robust
+// weights are those of linearize_pair, whose pair_cost is also this factor's cost.
 struct SweepPairLinearization {
-  Matrix24d H = Matrix24d::Zero();
-  Vector24d g = Vector24d::Zero();
+  MatrixSweep H = MatrixSweep::Zero();
+  VectorSweep g = VectorSweep::Zero();
   double cost = 0.0;
 };
 

@@ -161,6 +161,65 @@ TEST(JointDeskew, GradientMatchesFiniteDifferences) {
   EXPECT_GT(numeric.segment<6>(12).norm(), 0.1 * numeric.segment<6>(6).norm());
 }
 
+// A cubic curve: the sweep (slot 2) linked to the previous (1), next (3) and after-next (4)
+// poses; slot 0 is the map scan. The outer nodes move the keypoints too, and the gradient
+// holds them: it once left them out, which overstated a mid-sweep keypoint's pull on the
+// own and next poses by 1/8 and gave the outer poses none of it.
+TEST(JointDeskew, GradientOfACubicCurveCoversEveryNode) {
+  const Vector6d v = twist(0.3, -0.2, 0.5, 4.0, 0.5, 0.2);
+  const Pose start = retract(Pose::Identity(), twist(0.01, 0.02, 0.05, 0.3, -0.2, 0.1));
+  Scene s = make_scene(start, v, true);
+  s.factor.query_scan = 2;
+  const std::array<Vector6d, 4> off = {twist(0.002, 0.001, -0.003, 0.01, -0.02, 0.01),
+                                       twist(0.003, -0.002, 0.004, 0.02, 0.03, -0.01),
+                                       twist(-0.002, 0.004, 0.003, -0.03, 0.01, 0.02),
+                                       twist(0.004, 0.002, -0.001, 0.02, 0.02, -0.03)};
+  Window w;
+  w.ids = {0, 1, 2, 3, 4};
+  w.poses = {Pose::Identity()};
+  for (int j = -1; j <= 2; ++j)
+    w.poses.push_back(retract(start * motion_at(v, j * kSweep), off[static_cast<size_t>(j + 1)]));
+  Features unused;
+  w.features = {&s.map, &unused, &unused, &unused, &unused};
+  w.links.resize(5);
+  SweepLink& l = w.links[2];
+  l.next = 3;
+  l.prev = 1;
+  l.next2 = 4;
+  l.dt = {kSweep, -kSweep, 2 * kSweep};
+  l.raw = &s.raw;
+  l.times = &s.times;
+  EXPECT_EQ(curve_slots(w, 2), (std::array<int, 4>{2, 3, 1, 4}));
+  EXPECT_EQ(curve_slots(w, 0), (std::array<int, 4>{0, -1, -1, -1}));
+  Terms terms;
+  terms.factors = {&s.factor};
+  terms.weight = 100.0;
+  terms.point_weight = 10.0;
+  const DenseSystem sys = linearize(w, terms);
+  EXPECT_NEAR(sys.cost, total_cost(w, w.poses, terms), 1e-9 * sys.cost);
+  Eigen::VectorXd numeric(30);
+  const double h = 1e-6;
+  for (int k = 0; k < 30; ++k) {
+    std::vector<Pose> plus = w.poses, minus = w.poses;
+    const Vector6d e = Vector6d::Unit(k % 6) * h;
+    plus[static_cast<size_t>(k / 6)] = retract(plus[static_cast<size_t>(k / 6)], e);
+    minus[static_cast<size_t>(k / 6)] = retract(minus[static_cast<size_t>(k / 6)], -e);
+    numeric[k] = (total_cost(w, plus, terms) - total_cost(w, minus, terms)) / (2 * h);
+  }
+  // First order in the rotation between the sweep and each node (as above): the after-next
+  // pose is two sweeps away (0.12 rad), so its block is allowed twice the error.
+  for (int slot = 0; slot < 5; ++slot) {
+    const Vector6d a = sys.g.segment<6>(6 * slot), n = numeric.segment<6>(6 * slot);
+    const double tolerance = slot == 4 ? 0.1 : 0.05;
+    EXPECT_LT((a - n).norm(), tolerance * n.norm()) << "slot " << slot << "\n" << a.transpose() << "\n" << n.transpose();
+  }
+  // The outer poses are seen through the curve, and their Hessian blocks are filled.
+  EXPECT_GT(numeric.segment<6>(6).norm(), 0.02 * numeric.segment<6>(12).norm());
+  EXPECT_GT(numeric.segment<6>(24).norm(), 0.02 * numeric.segment<6>(12).norm());
+  EXPECT_GT((sys.H.block<6, 6>(6, 6).norm()), 0.0);
+  EXPECT_GT((sys.H.block<6, 6>(24, 24).norm()), 0.0);
+}
+
 TEST(JointDeskew, SolveRecoversTheSweepsStartAndEnd) {
   const Vector6d v = twist(0.05, -0.1, 0.8, 6.0, 0.5, 0.2);  // a turning car
   const Pose start = retract(Pose::Identity(), twist(0.01, 0.02, 0.1, 0.4, -0.2, 0.1));
