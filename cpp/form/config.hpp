@@ -48,6 +48,12 @@ struct Config {
   // Measured on 14 simulated walks and ATV rides: smoothed RTE_1 1.5x lower (geometric
   // mean; 1.6-4x on campus), 0.4-0.7x the Hz there; cars unchanged (README, deskew).
   bool joint_deskew = true;
+  // ... along the polynomial through this many window poses (2-6): its own start and the
+  // next, then alternately the one before and after (4 = cubic through the previous, own,
+  // next and after-next starts; 5 adds the one before the previous). Measured on 17
+  // simulated walks and ATV rides against 4: smoothed RTE_1 x0.93 (lower on 14), RTE_30
+  // x0.98, 0.91x the Hz; 6 (the third after) drifted, RTE_30 x1.36 (README, deskew).
+  int sweep_curve_nodes = 5;
 
   // --- Sensor ---
   double min_range = 1.0;    // [m], returns closer than this are invalid

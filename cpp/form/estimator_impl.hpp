@@ -170,15 +170,14 @@ struct Estimator::Impl {
       for (size_t i = 0; i < scans.size(); ++i) {
         if (!linked(i)) continue;
         SweepLink& l = w.links[i];
-        l.next = static_cast<int>(i) + 1;
-        l.dt[0] = scans[i + 1].stamp - scans[i].stamp;
-        if (i > 0 && scans[i - 1].id == scans[i].id - 1) {
-          l.prev = static_cast<int>(i) - 1;
-          l.dt[1] = scans[i - 1].stamp - scans[i].stamp;
-        }
-        if (i + 2 < scans.size() && scans[i + 2].id == scans[i].id + 2 && scans[i + 2].stamp > scans[i + 1].stamp) {
-          l.next2 = static_cast<int>(i) + 2;
-          l.dt[2] = scans[i + 2].stamp - scans[i].stamp;
+        // Then the scans at these offsets, the first sweep_curve_nodes - 1 of them, where
+        // they are in the window and consecutive (ids are sorted and unique, stamps increase).
+        constexpr std::array<int, kMaxCurveNodes - 1> kOffsets = {1, -1, 2, -2, 3};
+        for (int j = 0; j + 1 < config.sweep_curve_nodes; ++j) {
+          const int d = kOffsets[static_cast<size_t>(j)];
+          const long at = static_cast<long>(i) + d;
+          if (at < 0 || at >= static_cast<long>(scans.size()) || scans[static_cast<size_t>(at)].id != scans[i].id + d) continue;
+          l.add_node(static_cast<int>(at), scans[static_cast<size_t>(at)].stamp - scans[i].stamp);
         }
         l.raw = &scans[i].raw;
         l.times = &scans[i].times;

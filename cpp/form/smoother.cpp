@@ -20,7 +20,7 @@ struct Chunk {
   int planar_begin, planar_end, point_begin, point_end;
   // Joint deskew: the slots of each side's curve nodes (own first, SweepCurve order; -1
   // where a side has fewer), or none when neither side is linked.
-  std::array<int, kSweepNodes> qnodes{-1, -1, -1, -1}, mnodes{-1, -1, -1, -1};
+  CurveSlots qnodes = no_curve(), mnodes = no_curve();
   bool linked() const { return qnodes[1] >= 0 || mnodes[1] >= 0; }
 };
 constexpr int kChunk = 1024;
@@ -31,7 +31,7 @@ std::vector<Chunk> make_chunks(const Window& w, const Terms& terms) {
     const int qs = w.slot(f->query_scan), ms = w.slot(f->map_scan);
     if (qs < 0 || ms < 0) continue;
     const int np = static_cast<int>(f->planar.size()), nq = static_cast<int>(f->point.size());
-    const std::array<int, kSweepNodes> qn = curve_slots(w, qs), mn = curve_slots(w, ms);
+    const CurveSlots qn = curve_slots(w, qs), mn = curve_slots(w, ms);
     for (int b = 0; b < np; b += kChunk) chunks.push_back({f, qs, ms, b, std::min(np, b + kChunk), 0, 0, qn, mn});
     for (int b = 0; b < nq; b += kChunk) chunks.push_back({f, qs, ms, 0, 0, b, std::min(nq, b + kChunk), qn, mn});
   }
@@ -100,14 +100,12 @@ Sides sweep_sides(const Window& w, const std::vector<Pose>& poses) {
 
 }  // namespace
 
-std::array<int, kSweepNodes> curve_slots(const Window& w, int slot) {
-  std::array<int, kSweepNodes> out{slot, -1, -1, -1};
+CurveSlots curve_slots(const Window& w, int slot) {
+  CurveSlots out = no_curve();
+  out[0] = slot;
   if (w.links.empty()) return out;
   const SweepLink& l = w.links[static_cast<size_t>(slot)];
-  if (l.next < 0) return out;  // fixed features
-  size_t n = 1;
-  for (const int s : {l.next, l.prev, l.next2})
-    if (s >= 0) out[n++] = s;
+  for (size_t j = 0; j < l.others; ++j) out[j + 1] = l.node[j];
   return out;
 }
 
@@ -115,14 +113,10 @@ SweepCurve sweep_curve(const Window& w, const std::vector<Pose>& poses, int slot
   const SweepLink& l = w.links[static_cast<size_t>(slot)];
   const Pose& X = poses[static_cast<size_t>(slot)];
   SweepCurve c;
-  c.nodes = 1;
-  // The order of curve_slots.
-  const std::array<int, 3> at = {l.next, l.prev, l.next2};
-  for (size_t j = 0; j < at.size(); ++j) {
-    if (at[j] < 0) continue;
-    c.t[static_cast<size_t>(c.nodes)] = l.dt[j];
-    c.xi[static_cast<size_t>(c.nodes)] = local(X, poses[static_cast<size_t>(at[j])]);
-    ++c.nodes;
+  c.nodes = 1 + static_cast<int>(l.others);
+  for (size_t j = 0; j < l.others; ++j) {
+    c.t[j + 1] = l.dt[j];
+    c.xi[j + 1] = local(X, poses[static_cast<size_t>(l.node[j])]);
   }
   return c;
 }
@@ -173,16 +167,14 @@ DenseSystem linearize(const Window& w, const Terms& terms) {
       continue;
     }
     // Blocks: the query's nodes, then the map's; several of them may be the same slot.
-    std::array<int, 2 * kSweepNodes> slot{};
-    std::copy(c.qnodes.begin(), c.qnodes.end(), slot.begin());
-    std::copy(c.mnodes.begin(), c.mnodes.end(), slot.begin() + kSweepNodes);
     const SweepPairLinearization& p = linked[i];
-    for (int a = 0; a < 2 * kSweepNodes; ++a) {
-      if (slot[a] < 0) continue;
-      sys.g.segment<6>(6 * slot[a]) += p.g.segment<6>(6 * a);
-      for (int b = 0; b < 2 * kSweepNodes; ++b) {
-        if (slot[b] >= 0) sys.H.block<6, 6>(6 * slot[a], 6 * slot[b]) += p.H.block<6, 6>(6 * a, 6 * b);
-      }
+    const int blocks = static_cast<int>(p.g.size()) / 6;
+    const auto slot = [&](int a) {
+      return a < p.query_nodes ? c.qnodes[static_cast<size_t>(a)] : c.mnodes[static_cast<size_t>(a - p.query_nodes)];
+    };
+    for (int a = 0; a < blocks; ++a) {
+      sys.g.segment<6>(6 * slot(a)) += p.g.segment<6>(6 * a);
+      for (int b = 0; b < blocks; ++b) sys.H.block<6, 6>(6 * slot(a), 6 * slot(b)) += p.H.block<6, 6>(6 * a, 6 * b);
     }
     sys.cost += p.cost;
     sys.factor_cost += p.cost;

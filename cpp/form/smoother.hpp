@@ -26,12 +26,22 @@ struct LinearTerm {
 
 // Beyond the paper (Config::joint_deskew): a sweep whose next scan is in the window moves
 // along the curve through its linked poses (sweep_curve.hpp), so its keypoints are deskewed
-// from `raw` at every linearization and cost evaluation, and each depends on its own and
-// the next pose (sweep_factor.hpp).
+// from `raw` at every linearization and cost evaluation, and each depends on the poses
+// its curve passes through (sweep_factor.hpp).
 struct SweepLink {
-  int next = -1;                        // slot of the next scan; -1: features are fixed
-  int prev = -1, next2 = -1;            // slots of the scans before and after next, or -1
-  std::array<double, 3> dt{};           // stamps of next, prev, next2 minus this one [s]
+  int next = -1;  // slot of the next scan; -1: features are fixed
+  // The curve's nodes besides the own pose, in order: the next scan, then consecutive
+  // scans alternately before and after (previous, after next, ...), and their stamps
+  // minus this one [s].
+  size_t others = 0;
+  std::array<int, kMaxCurveNodes - 1> node{};
+  std::array<double, kMaxCurveNodes - 1> dt{};
+  void add_node(int slot, double stamp_offset) {  // the first is the next scan
+    if (others == 0) next = slot;
+    node[others] = slot;
+    dt[others] = stamp_offset;
+    ++others;
+  }
   const Features* raw = nullptr;        // keypoints as measured
   const FeatureTimes* times = nullptr;  // their offsets from the sweep start [s]
   // The curve the window's `features` of this slot were deskewed along, if any: an
@@ -64,7 +74,13 @@ struct Window {
 SweepCurve sweep_curve(const Window& w, const std::vector<Pose>& poses, int slot);
 // The slots of that curve's nodes in its order (the sweep's own first; -1 past the last,
 // and only the own slot for a sweep that is not linked).
-std::array<int, 4> curve_slots(const Window& w, int slot);
+using CurveSlots = std::array<int, kMaxCurveNodes>;
+inline CurveSlots no_curve() {
+  CurveSlots s;
+  s.fill(-1);
+  return s;
+}
+CurveSlots curve_slots(const Window& w, int slot);
 
 struct Terms {
   std::vector<const PairFactor*> factors;

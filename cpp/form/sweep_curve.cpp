@@ -32,7 +32,8 @@ Vector6d curve_at(const SweepCurve& c, double tau) {
 SweepMotion::SweepMotion(const SweepCurve& curve) : nodes_(curve.nodes), t_(curve.t) {
   const int n = curve.nodes - 1;  // nodes besides the sweep start, where xi = 0
   if (n <= 0) return;
-  // Vandermonde rows [t, t^2, t^3] of those nodes: the monomial coefficients.
+  degree_ = n;
+  // Vandermonde rows [t, t^2, ..., t^n] of those nodes: the monomial coefficients.
   Eigen::MatrixXd V(n, n), X(n, 6);
   for (int j = 0; j < n; ++j) {
     const double t = curve.t[static_cast<size_t>(j + 1)];

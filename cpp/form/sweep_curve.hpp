@@ -2,20 +2,29 @@
 // Beyond constant velocity (Config::joint_deskew): the sensor's motion within a sweep as
 // the polynomial through the window poses around it, in the tangent space of the sweep's
 // own pose. Node 0 is the sweep start (t = 0, xi = 0) and node 1 the next sweep's start;
-// nodes 2 and 3 (the previous sweep's start, the one after next), when present, make it
-// quadratic or cubic (Lagrange), which follows a sensor whose velocity changes within a
-// sweep: on the simulator's handheld and ATV motion the cubic is 4x closer to the true
-// path than constant velocity (README, deskew).
+// further nodes (the previous sweep's start, the one after next, ... up to
+// Config::sweep_curve_nodes), when present, raise its degree (Lagrange), which follows a
+// sensor whose velocity changes within a sweep: on the simulator's handheld and ATV motion
+// the cubic is 4x closer to the true path than constant velocity (README, deskew).
 #include <array>
 
 #include "form/lie.hpp"
 
 namespace form {
 
+constexpr int kMaxCurveNodes = 6;
+
 struct SweepCurve {
   int nodes = 2;
-  std::array<double, 4> t{};  // node times relative to the sweep start [s]
-  std::array<Vector6d, 4> xi{Vector6d::Zero(), Vector6d::Zero(), Vector6d::Zero(), Vector6d::Zero()};
+  std::array<double, kMaxCurveNodes> t{};  // node times relative to the sweep start [s]
+  std::array<Vector6d, kMaxCurveNodes> xi = zero_nodes();
+
+ private:
+  static std::array<Vector6d, kMaxCurveNodes> zero_nodes() {
+    std::array<Vector6d, kMaxCurveNodes> z;
+    z.fill(Vector6d::Zero());
+    return z;
+  }
 };
 // Exactly the same curve (the deskew along it is then the same, bit for bit).
 bool same_curve(const SweepCurve& a, const SweepCurve& b);
@@ -31,10 +40,16 @@ class SweepMotion {
  public:
   SweepMotion() = default;
   explicit SweepMotion(const SweepCurve& curve);
-  Vector6d xi(double tau) const { return ((c_[2] * tau + c_[1]) * tau + c_[0]) * tau; }
+  Vector6d xi(double tau) const {  // Horner, xi(0) = 0
+    Vector6d x = c_[static_cast<size_t>(degree_ - 1)];
+    for (int k = degree_ - 2; k >= 0; --k) x = x * tau + c_[static_cast<size_t>(k)];
+    return x * tau;
+  }
   Pose at(double tau) const;  // retract(Identity, xi(tau))
   Eigen::Vector3d offset(double tau) const {  // its translation
-    return ((c_[2].tail<3>() * tau + c_[1].tail<3>()) * tau + c_[0].tail<3>()) * tau;
+    Eigen::Vector3d x = c_[static_cast<size_t>(degree_ - 1)].tail<3>();
+    for (int k = degree_ - 2; k >= 0; --k) x = x * tau + c_[static_cast<size_t>(k)].tail<3>();
+    return x * tau;
   }
   // at(tau) * p (and the rotated normal n when given), without forming the matrix: the
   // per-keypoint form the solver uses. Returns the translation part (the sensor's offset).
@@ -47,10 +62,21 @@ class SweepMotion {
 
  private:
   double basis(int node, double tau) const;
-  std::array<Vector6d, 3> c_{Vector6d::Zero(), Vector6d::Zero(), Vector6d::Zero()};
+  std::array<Vector6d, kMaxCurveNodes - 1> c_ = zero_coefficients();  // of tau^1 .. tau^degree
   int nodes_ = 1;
-  std::array<double, 4> t_{};
-  std::array<double, 4> inv_den_{1.0, 1.0, 1.0, 1.0};  // 1 / prod (t_j - t_k) per node
+  int degree_ = 1;  // c_[degree_ - 1] is the highest used (zero when there is no other node)
+  std::array<double, kMaxCurveNodes> t_{};
+  std::array<double, kMaxCurveNodes> inv_den_ = ones();  // 1 / prod (t_j - t_k) per node
+  static std::array<Vector6d, kMaxCurveNodes - 1> zero_coefficients() {
+    std::array<Vector6d, kMaxCurveNodes - 1> z;
+    z.fill(Vector6d::Zero());
+    return z;
+  }
+  static std::array<double, kMaxCurveNodes> ones() {
+    std::array<double, kMaxCurveNodes> o;
+    o.fill(1.0);
+    return o;
+  }
 };
 
 }  // namespace form

@@ -8,8 +8,8 @@ namespace form {
 
 namespace {
 
-using Weights = std::array<double, kSweepNodes>;
-constexpr Weights kUnlinked = {1.0, 0.0, 0.0, 0.0};
+using Weights = std::array<double, kMaxCurveNodes>;
+constexpr Weights kUnlinked = {1.0};
 
 // A keypoint of one side as the residual sees it: (point, normal) and, when linked, the
 // weights of the curve's nodes and the sensor's offset from the sweep start at the
@@ -65,6 +65,10 @@ SweepPairLinearization linearize_sweep_pair(std::span<const Match> planar, std::
                                             const Pose& Xm, double planar_weight, double point_weight,
                                             const RobustLoss& loss, const SweepSide& qside, const SweepSide& mside) {
   SweepPairLinearization out;
+  const int qn = qside.nodes(), mn = mside.nodes();
+  out.query_nodes = qn;
+  out.H = Eigen::MatrixXd::Zero(6 * (qn + mn), 6 * (qn + mn));
+  out.g = Eigen::VectorXd::Zero(6 * (qn + mn));
   const bool robust = loss.active();
   // The gradient is exact to first order, match by match, over every node of both curves
   // (leaving out the outer nodes of a cubic, as before 2026-12-13, overstated a mid-sweep
@@ -86,15 +90,12 @@ SweepPairLinearization linearize_sweep_pair(std::span<const Match> planar, std::
     fold();
     H12.triangularView<Eigen::StrictlyLower>() = H12.transpose();
     const Weights a = bin_weights(qside, pair / kBins), b = bin_weights(mside, pair % kBins);
-    std::array<double, 2 * kSweepNodes> c{};
-    std::copy(a.begin(), a.end(), c.begin());
-    std::copy(b.begin(), b.end(), c.begin() + kSweepNodes);
-    for (int i = 0; i < 2 * kSweepNodes; ++i) {
-      if (c[static_cast<size_t>(i)] == 0.0) continue;
-      for (int j = 0; j < 2 * kSweepNodes; ++j) {
-        if (c[static_cast<size_t>(j)] == 0.0) continue;
-        out.H.block<6, 6>(6 * i, 6 * j) += (c[static_cast<size_t>(i)] * c[static_cast<size_t>(j)]) *
-                                           H12.block<6, 6>(6 * (i / kSweepNodes), 6 * (j / kSweepNodes));
+    // Block i: the query's node i, then the map's nodes; its side's 6 columns of H12.
+    const auto c = [&](int i) { return i < qn ? a[static_cast<size_t>(i)] : b[static_cast<size_t>(i - qn)]; };
+    const auto side = [&](int i) { return i < qn ? 0 : 6; };
+    for (int i = 0; i < qn + mn; ++i) {
+      for (int j = 0; j < qn + mn; ++j) {
+        out.H.block<6, 6>(6 * i, 6 * j) += (c(i) * c(j)) * H12.block<6, 6>(side(i), side(j));
       }
     }
     H12.setZero();
@@ -152,10 +153,8 @@ SweepPairLinearization linearize_sweep_pair(std::span<const Match> planar, std::
         const double sw = row_scale(planar_weight, planar_weight * res * res, loss.planar_scale);
         const double gr = sw * sw * res;
         const Vector6d gq = gr * Jq.transpose(), gm = gr * Jm.transpose();
-        for (int j = 0; j < kSweepNodes; ++j) {
-          out.g.segment<6>(6 * j) += a.w[static_cast<size_t>(j)] * gq;
-          out.g.segment<6>(6 * (kSweepNodes + j)) += b.w[static_cast<size_t>(j)] * gm;
-        }
+        for (int j = 0; j < qn; ++j) out.g.segment<6>(6 * j) += a.w[static_cast<size_t>(j)] * gq;
+        for (int j = 0; j < mn; ++j) out.g.segment<6>(6 * (qn + j)) += b.w[static_cast<size_t>(j)] * gm;
         J.row(rows) << sw * Jq, sw * Jm;
         if (++rows == kRows) fold();
       });
@@ -172,10 +171,8 @@ SweepPairLinearization linearize_sweep_pair(std::span<const Match> planar, std::
         const double sw = row_scale(point_weight, point_weight * res.squaredNorm(), loss.point_scale);
         const Eigen::Vector3d gr = (sw * sw) * res;
         const Vector6d gq = Jq3.transpose() * gr, gm = Jm3.transpose() * gr;
-        for (int j = 0; j < kSweepNodes; ++j) {
-          out.g.segment<6>(6 * j) += a.w[static_cast<size_t>(j)] * gq;
-          out.g.segment<6>(6 * (kSweepNodes + j)) += b.w[static_cast<size_t>(j)] * gm;
-        }
+        for (int j = 0; j < qn; ++j) out.g.segment<6>(6 * j) += a.w[static_cast<size_t>(j)] * gq;
+        for (int j = 0; j < mn; ++j) out.g.segment<6>(6 * (qn + j)) += b.w[static_cast<size_t>(j)] * gm;
         J.block<3, 6>(rows, 0) = sw * Jq3;
         J.block<3, 6>(rows, 6) = sw * Jm3;
         rows += 3;

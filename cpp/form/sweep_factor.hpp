@@ -22,19 +22,15 @@ struct SweepSide {
   int nodes() const { return linked() ? motion.nodes() : 1; }
 };
 
-// Up to four curve nodes per side: the own pose, then the others in SweepCurve order.
-constexpr int kSweepNodes = 4;
-constexpr int kSweepDim = 6 * 2 * kSweepNodes;
-using MatrixSweep = Eigen::Matrix<double, kSweepDim, kSweepDim>;
-using VectorSweep = Eigen::Matrix<double, kSweepDim, 1>;
-
-// Gauss-Newton terms over the query's nodes then the map's, 6 each (blocks of nodes a
-// side does not have are zero), with `query` and `map` the keypoints deskewed at the
-// current poses (a linked side's along its motion). The residuals, cost and robust
-// weights are those of linearize_pair, whose pair_cost is also this factor's cost.
+// Gauss-Newton terms over the query's curve nodes then the map's, 6 each (the own pose,
+// then the others in SweepCurve order; an unlinked side has only its own), with `query`
+// and `map` the keypoints deskewed at the current poses (a linked side's along its
+// motion). The residuals, cost and robust weights are those of linearize_pair, whose
+// pair_cost is also this factor's cost.
 struct SweepPairLinearization {
-  MatrixSweep H = MatrixSweep::Zero();
-  VectorSweep g = VectorSweep::Zero();
+  int query_nodes = 1;  // blocks [0, query_nodes) are the query's, the rest the map's
+  Eigen::MatrixXd H;
+  Eigen::VectorXd g;
   double cost = 0.0;
 };
 

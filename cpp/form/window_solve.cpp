@@ -134,7 +134,8 @@ void Estimator::Impl::optimize(int k) {
   // plus the new terms'.
   const bool old_system_holds =
       !config.disable_smoothing && std::none_of(w.links.begin(), w.links.end(), [&](const SweepLink& l) {
-        return l.next == kslot || l.next2 == kslot;
+        return std::find(l.node.begin(), l.node.begin() + static_cast<long>(l.others), kslot) !=
+               l.node.begin() + static_cast<long>(l.others);
       });
   stats.ms_semilinear += ms_since(t_cache);
 

@@ -51,6 +51,39 @@ TEST(SweepCurve, FourNodesFollowACubicExactly) {
   EXPECT_NEAR(curve_weight(c, 2, 0.05), -0.0625, 1e-12);
 }
 
+// Config::sweep_curve_nodes 5 and 6: the nodes two before and three after the sweep make
+// it quartic and quintic; SweepMotion's monomials agree with the Lagrange form.
+TEST(SweepCurve, FiveAndSixNodesFollowTheirPolynomialExactly) {
+  const std::array<Vector6d, 5> k = {twist(0.2, 0.1, -0.3, 5.0, 1.0, 0.5), twist(3.0, -2.0, 1.0, 10.0, 0.0, -4.0),
+                                     twist(-20.0, 5.0, 8.0, 30.0, -10.0, 0.0), twist(90.0, -40.0, 0.0, 10.0, 60.0, -5.0),
+                                     twist(-300.0, 100.0, 50.0, 0.0, -200.0, 80.0)};
+  for (const int nodes : {5, 6}) {
+    const auto xi = [&](double t) -> Vector6d {
+      Vector6d x = Vector6d::Zero();
+      double tk = t;
+      for (int j = 0; j + 1 < nodes; ++j, tk *= t) x += k[static_cast<size_t>(j)] * tk;
+      return x;
+    };
+    SweepCurve c;
+    c.nodes = nodes;
+    c.t = {0.0, 0.1, -0.1, 0.2, -0.2, 0.3};
+    for (int j = 1; j < nodes; ++j) c.xi[static_cast<size_t>(j)] = xi(c.t[static_cast<size_t>(j)]);
+    const SweepMotion m(c);
+    EXPECT_EQ(m.nodes(), nodes);
+    for (double t : {0.0, 0.013, 0.05, 0.0999}) {
+      EXPECT_LT((curve_at(c, t) - xi(t)).norm(), 1e-10) << nodes << " " << t;
+      EXPECT_LT((m.xi(t) - xi(t)).norm(), 1e-10) << nodes << " " << t;
+      EXPECT_LT((m.offset(t) - xi(t).tail<3>()).norm(), 1e-10) << nodes << " " << t;
+      double sum = 0.0;
+      for (int j = 0; j < nodes; ++j) {
+        EXPECT_NEAR(m.weight(j, t), curve_weight(c, j, t), 1e-12);
+        sum += curve_weight(c, j, t);
+      }
+      EXPECT_NEAR(sum, 1.0, 1e-12);
+    }
+  }
+}
+
 TEST(SweepMotion, EvaluatesTheCurveAndItsWeights) {
   SweepCurve c;
   c.nodes = 4;
@@ -120,8 +153,7 @@ Window linked_window(const Scene& s, const std::vector<Pose>& poses, Features& u
   w.poses = poses;
   w.features = {&s.map, &unused, &unused};  // slot 1 is deskewed from raw by the solver
   w.links.resize(3);
-  w.links[1].next = 2;
-  w.links[1].dt[0] = kSweep;
+  w.links[1].add_node(2, kSweep);
   w.links[1].raw = &s.raw;
   w.links[1].times = &s.times;
   return w;
@@ -183,14 +215,13 @@ TEST(JointDeskew, GradientOfACubicCurveCoversEveryNode) {
   w.features = {&s.map, &unused, &unused, &unused, &unused};
   w.links.resize(5);
   SweepLink& l = w.links[2];
-  l.next = 3;
-  l.prev = 1;
-  l.next2 = 4;
-  l.dt = {kSweep, -kSweep, 2 * kSweep};
+  l.add_node(3, kSweep);
+  l.add_node(1, -kSweep);
+  l.add_node(4, 2 * kSweep);
   l.raw = &s.raw;
   l.times = &s.times;
-  EXPECT_EQ(curve_slots(w, 2), (std::array<int, 4>{2, 3, 1, 4}));
-  EXPECT_EQ(curve_slots(w, 0), (std::array<int, 4>{0, -1, -1, -1}));
+  EXPECT_EQ(curve_slots(w, 2), (CurveSlots{2, 3, 1, 4, -1, -1}));
+  EXPECT_EQ(curve_slots(w, 0), (CurveSlots{0, -1, -1, -1, -1, -1}));
   Terms terms;
   terms.factors = {&s.factor};
   terms.weight = 100.0;
