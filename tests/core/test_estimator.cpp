@@ -107,6 +107,14 @@ TEST(Estimator, InvalidConfigThrows) {
   Config c;
   c.max_dist_matching = -1;
   EXPECT_THROW(Estimator{c}, Error);
+  for (const int nodes : {1, 7}) {
+    Config n;
+    n.sweep_curve_nodes = nodes;
+    EXPECT_THROW(Estimator{n}, Error) << nodes;
+  }
+  Config six;
+  six.sweep_curve_nodes = 6;
+  EXPECT_NO_THROW(Estimator{six});
 }
 
 }  // namespace

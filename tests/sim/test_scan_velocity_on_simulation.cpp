@@ -4,6 +4,8 @@
 // (scan_velocity_gate) keeps the previous sweeps' velocity where it is good: a car.
 #include <gtest/gtest.h>
 
+#include <array>
+
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -99,6 +101,25 @@ TEST(JointDeskewOnSimulation, HandheldWalkIsMoreAccurate) {
   std::printf("campus/os1-64/handheld 4 s, scan-to-scan error: estimate only %.4f m, joint deskew %.4f m\n", e_off,
               e_on);
   EXPECT_LT(e_on, 0.75 * e_off);
+}
+
+// Config::sweep_curve_nodes: the joint-deskew curve through 2 (the chord), 4 and 5 window
+// poses on the walk. The higher orders follow the walk's sway within the sweep.
+TEST(JointDeskewOnSimulation, HigherCurveOrdersFollowTheWalk) {
+  const sim::Simulator s(sim::sim_case("campus", "os1-64", "handheld", 3.0));
+  std::array<double, 3> e{};
+  const std::array<int, 3> nodes = {2, 4, 5};
+  for (size_t i = 0; i < nodes.size(); ++i) {
+    Config c;
+    c.num_threads = 1;
+    c.sweep_curve_nodes = nodes[i];
+    e[i] = step_error(c, s);
+  }
+  std::printf("campus/os1-64/handheld 3 s, scan-to-scan error with 2 / 4 / 5 curve nodes: %.4f / %.4f / %.4f m\n", e[0],
+              e[1], e[2]);
+  EXPECT_LT(e[1], 0.9 * e[0]);
+  EXPECT_LT(e[2], 0.9 * e[0]);
+  EXPECT_LT(e[2], 1.1 * e[1]);
 }
 
 // Where the gate stays shut nothing is linked: a car's trajectory is the same bit for bit.
