@@ -152,7 +152,9 @@ class BagScanSource : public ScanSource {
   //   deskew every sweep twice over;
   // - the row count of clouds without rings, organized layout or beam table: their scanlines
   //   are recovered one by one, and a sweep whose top beam saw only sky has one less (its scan
-  //   would be skipped for its grid); the most found fixes it, missing ones become empty rows.
+  //   would be skipped for its grid); the most found, rounded up to a sensor's beam count
+  //   (likely_beam_count: beams that return only later need their rows), fixes it, missing
+  //   ones become empty rows.
   // Unreadable messages are left for next() to report.
   void peek_at_first_sweeps(const std::function<std::unique_ptr<Reader>()>& open, bool infer_rate) {
     std::vector<double> stamps;
@@ -174,7 +176,7 @@ class BagScanSource : public ScanSource {
     } catch (const form::Error&) {
       // Reported by next() when the run reaches it.
     }
-    if (!rows_known && rows > 0) organize_.rows = rows;
+    if (!rows_known && rows > 0) organize_.rows = likely_beam_count(rows);
     if (infer_rate) {
       std::vector<double> gaps;
       for (size_t k = 1; k < stamps.size(); ++k) {

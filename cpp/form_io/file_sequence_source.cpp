@@ -97,8 +97,9 @@ class FileSequenceSource : public ScanSource {
   // Without rings, an organized layout or a beam table, the scanlines are recovered from each
   // cloud, and a top beam that saw only sky that sweep is missing: its scan would have one row
   // less than the others and be skipped. The most scanlines found in up to 8 files spread
-  // over the sequence fix the row count; missing ones then become empty rows. 0 when the
-  // files carry their rows (or none could be read: read() reports it).
+  // over the sequence, rounded up to a sensor's beam count (likely_beam_count), fix the row
+  // count; missing ones then become empty rows. 0 when the files carry their rows (or none
+  // could be read: read() reports it).
   int scanlines_from_sample() {
     const size_t n = seq_.files.size(), samples = std::min<size_t>(8, n);
     int rows = 0;
@@ -112,7 +113,7 @@ class FileSequenceSource : public ScanSource {
         // An unreadable or bad file is reported when the run reaches it.
       }
     }
-    return rows;
+    return likely_beam_count(rows);
   }
 
   // ", stamps every 0.1 s (10 Hz)"

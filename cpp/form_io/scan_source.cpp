@@ -128,6 +128,13 @@ int recovered_scanlines(RawCloud cloud, const OrganizeOptions& options) {
   return organize(cloud, options).rows;
 }
 
+int likely_beam_count(int found) {
+  for (const int beams : {16, 32, 40, 64, 80, 128}) {
+    if (beams >= found) return 3 * beams <= 4 * found ? beams : found;
+  }
+  return found;
+}
+
 std::unique_ptr<ScanSource> open_source(const std::string& path, const SourceOptions& options) {
   std::error_code ec;
   if (!fs::exists(path, ec)) throw form::Error(path + ": no such file or folder");

@@ -79,4 +79,11 @@ Frame make_frame(RawCloud cloud, const OrganizeOptions& options, int index);
 // most over a few sweeps as the row count: one sweep's top beam may have seen only sky.
 int recovered_scanlines(RawCloud cloud, const OrganizeOptions& options);
 
+// The row count for the most scanlines `found` in those sweeps: the next beam count rotating
+// sensors are built with (16, 32, 40, 64, 80, 128) when it is at most a third more, else
+// `found`. A beam that returned nothing in every sampled sweep (the top beams under open sky
+// at the start of a recording) still needs its row when it returns later: with one row too
+// few, that sweep's scanlines would be split by elevation into too few rows, two beams in one.
+int likely_beam_count(int found);
+
 }  // namespace form::io

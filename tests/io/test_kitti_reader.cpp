@@ -9,6 +9,7 @@
 #include "form/error.hpp"
 #include "form_io/kitti_reader.hpp"
 #include "form_io/kitti_writer.hpp"
+#include "form_io/organize.hpp"
 #include "form_io/scan_source.hpp"
 #include "io_test_utils.hpp"
 
@@ -93,6 +94,76 @@ TEST(KittiReader, ReadsWhatTheWriterWrites) {
   options.rate_hz = 20.0;
   auto given = form::io::open_source(dir.path, options);
   EXPECT_NE(given->description().find("stamps every 0.05 s (20 Hz) (--rate)"), std::string::npos) << given->description();
+}
+
+TEST(ScanSource, LikelyBeamCountRoundsUpToASensorsBeams) {
+  EXPECT_EQ(form::io::likely_beam_count(15), 16);
+  EXPECT_EQ(form::io::likely_beam_count(16), 16);
+  EXPECT_EQ(form::io::likely_beam_count(12), 16);
+  EXPECT_EQ(form::io::likely_beam_count(30), 32);
+  EXPECT_EQ(form::io::likely_beam_count(37), 40);
+  EXPECT_EQ(form::io::likely_beam_count(61), 64);
+  EXPECT_EQ(form::io::likely_beam_count(76), 80);
+  EXPECT_EQ(form::io::likely_beam_count(120), 128);
+  // Not a few missing beams: kept (a cloud with every other ring, an unusual sensor).
+  EXPECT_EQ(form::io::likely_beam_count(8), 8);
+  EXPECT_EQ(form::io::likely_beam_count(20), 20);
+  EXPECT_EQ(form::io::likely_beam_count(44), 44);
+  EXPECT_EQ(form::io::likely_beam_count(200), 200);
+}
+
+// A folder of xyz-only VLP-16 sweeps whose top beam (+15 deg) returns nothing in any of them
+// (open sky): the grid still has the sensor's 16 rows, the missing one empty at the top, so a
+// later sweep where that beam returns has a row for it.
+TEST(KittiReader, ABeamThatNeverReturnsInTheSampleKeepsItsRow) {
+  const form_test::TempDir dir("kitti_sky");
+  const int rows = 16, cols = 900;
+  const auto sweep = [&](bool top) {
+    std::vector<Eigen::Vector3f> pts(static_cast<size_t>(rows * cols), Eigen::Vector3f::Zero());
+    for (int r = top ? 0 : 1; r < rows; ++r) {
+      for (int c = 0; c < cols; ++c) {
+        const double az = -c * 2.0 * kPi / cols, el = (15.0 - 2.0 * r) * kPi / 180.0;
+        const double d = 9.0 + 2.0 * std::sin(2 * az);
+        pts[static_cast<size_t>(r * cols + c)] =
+            Eigen::Vector3f(static_cast<float>(d * std::cos(el) * std::cos(az)),
+                            static_cast<float>(d * std::cos(el) * std::sin(az)), static_cast<float>(d * std::sin(el)));
+      }
+    }
+    return form::make_scan(rows, cols, std::move(pts));
+  };
+  {
+    form::io::KittiSequenceWriter writer(dir.path);
+    for (int i = 0; i < 4; ++i) writer.write(sweep(false), 0.1 * i, form::Pose::Identity());
+  }
+  auto source = form::io::open_source(dir.path, {});
+  EXPECT_NE(source->description().find("16 x 900"), std::string::npos) << source->description();
+  const auto f = source->next();
+  ASSERT_TRUE(f);
+  ASSERT_EQ(f->scan.rows, 16);
+  for (int c = 0; c < cols; ++c) EXPECT_FALSE(f->scan.valid[static_cast<size_t>(c)]) << c;  // the top row
+  int valid = 0;
+  for (int k = cols; k < f->scan.size(); ++k) valid += f->scan.valid[static_cast<size_t>(k)];
+  EXPECT_EQ(valid, 15 * cols);
+  // The beam returning later: with the 16 rows given, each beam keeps its own row.
+  form::io::OrganizeOptions options;
+  options.rows = 16;
+  const form::Scan full = sweep(true);
+  form::io::RawCloud cloud;
+  for (int k = 0; k < full.size(); ++k) cloud.xyz.push_back(full.points[static_cast<size_t>(k)]);
+  const form::Scan grid = form::io::organize(cloud, options);
+  ASSERT_EQ(grid.rows, 16);
+  for (int r = 0; r < 16; ++r) {
+    int in_row = 0;
+    for (int c = 0; c < grid.cols; ++c) {
+      const size_t k = static_cast<size_t>(r * grid.cols + c);
+      if (!grid.valid[k]) continue;
+      ++in_row;
+      const Eigen::Vector3f& p = grid.points[k];
+      const double el = std::atan2(p.z(), std::hypot(p.x(), p.y())) * 180.0 / kPi;
+      EXPECT_NEAR(el, 15.0 - 2.0 * r, 1e-3) << r << " " << c;
+    }
+    EXPECT_EQ(in_row, cols) << r;
+  }
 }
 
 TEST(KittiReader, CorruptPartsNameTheFile) {
