@@ -164,6 +164,24 @@ TEST(KittiReader, ABeamThatNeverReturnsInTheSampleKeepsItsRow) {
     }
     EXPECT_EQ(in_row, cols) << r;
   }
+  // With one row too few (the sample's 15) two beams would share a row.
+  options.rows = 15;
+  const form::Scan short_grid = form::io::organize(cloud, options);
+  ASSERT_EQ(short_grid.rows, 15);
+  double widest = 0.0;  // the largest elevation spread within one row [deg]
+  for (int r = 0; r < 15; ++r) {
+    double lo = 90.0, hi = -90.0;
+    for (int c = 0; c < short_grid.cols; ++c) {
+      const size_t k = static_cast<size_t>(r * short_grid.cols + c);
+      if (!short_grid.valid[k]) continue;
+      const Eigen::Vector3f& p = short_grid.points[k];
+      const double el = std::atan2(p.z(), std::hypot(p.x(), p.y())) * 180.0 / kPi;
+      lo = std::min(lo, el);
+      hi = std::max(hi, el);
+    }
+    widest = std::max(widest, hi - lo);
+  }
+  EXPECT_GT(widest, 1.9);
 }
 
 TEST(KittiReader, CorruptPartsNameTheFile) {
