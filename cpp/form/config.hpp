@@ -43,7 +43,7 @@ struct Config {
   // with 1 (x0.85 with 2), smoothed x0.98 (x0.99); cars unchanged (README, deskew).
   int scan_motion_history = 1;
   // ... and deskew those scans inside the smoother once the next scan is in the window:
-  // along the curve through the window poses around the sweep (up to cubic), so their
+  // along the curve through the window poses around the sweep (sweep_curve_nodes), so their
   // keypoints move with the poses being solved (sweep_curve.hpp, sweep_factor.hpp).
   // Measured on 14 simulated walks and ATV rides: smoothed RTE_1 1.5x lower (geometric
   // mean; 1.6-4x on campus), 0.4-0.7x the Hz there; cars unchanged (README, deskew).
