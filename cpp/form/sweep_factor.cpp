@@ -93,8 +93,9 @@ SweepPairLinearization linearize_sweep_pair(std::span<const Match> planar, std::
     // Block i: the query's node i, then the map's nodes; its side's 6 columns of H12.
     const auto c = [&](int i) { return i < qn ? a[static_cast<size_t>(i)] : b[static_cast<size_t>(i - qn)]; };
     const auto side = [&](int i) { return i < qn ? 0 : 6; };
+    // The upper blocks only (H12 is symmetric); mirrored once at the end.
     for (int i = 0; i < qn + mn; ++i) {
-      for (int j = 0; j < qn + mn; ++j) {
+      for (int j = i; j < qn + mn; ++j) {
         out.H.block<6, 6>(6 * i, 6 * j) += (c(i) * c(j)) * H12.block<6, 6>(side(i), side(j));
       }
     }
@@ -177,6 +178,7 @@ SweepPairLinearization linearize_sweep_pair(std::span<const Match> planar, std::
         J.block<3, 6>(rows, 6) = sw * Jm3;
         rows += 3;
       });
+  out.H.triangularView<Eigen::StrictlyLower>() = out.H.transpose();
   return out;
 }
 
