@@ -3,6 +3,7 @@
 // on the dense normal equations. The window is small (tens of poses) and every pose is
 // connected to most others, so a dense solve is both simpler and faster than a sparse one.
 #include <Eigen/Core>
+#include <algorithm>
 #include <array>
 #include <functional>
 #include <vector>
@@ -42,6 +43,9 @@ struct SweepLink {
     dt[others] = stamp_offset;
     ++others;
   }
+  bool passes_through(int slot) const {
+    return std::find(node.begin(), node.begin() + static_cast<long>(others), slot) != node.begin() + static_cast<long>(others);
+  }
   const Features* raw = nullptr;        // keypoints as measured
   const FeatureTimes* times = nullptr;  // their offsets from the sweep start [s]
   // The curve the window's `features` of this slot were deskewed along, if any: an
@@ -68,7 +72,6 @@ struct Window {
   }
   int slot(int scan_id) const;   // -1 when the scan is not in the window
   int size() const { return static_cast<int>(ids.size()); }
-  int next(int slot) const { return links.empty() ? -1 : links[static_cast<size_t>(slot)].next; }
 };
 // The sweep's motion at `poses`: the polynomial through its linked poses.
 SweepCurve sweep_curve(const Window& w, const std::vector<Pose>& poses, int slot);

@@ -134,8 +134,7 @@ void Estimator::Impl::optimize(int k) {
   // plus the new terms'.
   const bool old_system_holds =
       !config.disable_smoothing && std::none_of(w.links.begin(), w.links.end(), [&](const SweepLink& l) {
-        return std::find(l.node.begin(), l.node.begin() + static_cast<long>(l.others), kslot) !=
-               l.node.begin() + static_cast<long>(l.others);
+        return l.passes_through(kslot);
       });
   stats.ms_semilinear += ms_since(t_cache);
 

@@ -39,6 +39,12 @@ inline double fast_atan2(double y, double x) {
 // Azimuth of a point: atan2(y, x) in [-pi, pi].
 inline double azimuth(const Eigen::Vector3f& p) { return fast_atan2(static_cast<double>(p.y()), static_cast<double>(p.x())); }
 
+// Elevation of a point above the sensor's horizontal plane [rad] (std::atan2: the row
+// recovery's clusters and gaps).
+inline double elevation(const Eigen::Vector3f& p) {
+  return std::atan2(static_cast<double>(p.z()), std::hypot(static_cast<double>(p.x()), p.y()));
+}
+
 // a modulo 2 pi into [0, 2 pi), as fmod then + 2 pi below 0; within two turns by one exact
 // subtraction instead (Sterbenz), which gives the same bits without fmod's cost.
 inline double mod_two_pi(double a) {

@@ -195,8 +195,7 @@ std::vector<int> rings_from_elevation(const std::vector<Eigen::Vector3f>& xyz, i
   std::vector<double> elevation(xyz.size(), 0.0);
   for (size_t i = 0; i < xyz.size(); ++i) {
     if (!usable_point(xyz[i])) continue;
-    const Eigen::Vector3f& p = xyz[i];
-    elevation[i] = std::atan2(static_cast<double>(p.z()), std::hypot(static_cast<double>(p.x()), p.y()));
+    elevation[i] = form::io::elevation(xyz[i]);
     order.push_back(i);
   }
   if (order.empty()) return ring;

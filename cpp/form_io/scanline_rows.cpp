@@ -44,8 +44,7 @@ std::vector<int> rows_by_elevation(const RawCloud& cloud, const std::vector<std:
   std::vector<int> count(static_cast<size_t>(rows), 0);
   for (size_t i = 0; i < cloud.xyz.size(); ++i) {
     if (!keep[i]) continue;
-    const Eigen::Vector3f& p = cloud.xyz[i];
-    sum[static_cast<size_t>(cloud.ring[i])] += std::atan2(static_cast<double>(p.z()), std::hypot(static_cast<double>(p.x()), p.y()));
+    sum[static_cast<size_t>(cloud.ring[i])] += elevation(cloud.xyz[i]);
     ++count[static_cast<size_t>(cloud.ring[i])];
   }
   std::vector<int> measured;  // ring ids with enough points, ascending
@@ -95,8 +94,7 @@ std::vector<int> rows_from_beam_table(const std::vector<Eigen::Vector3f>& xyz, c
   std::vector<int> row(xyz.size(), -1);
   for (size_t i = 0; i < xyz.size(); ++i) {
     if (!usable_point(xyz[i])) continue;
-    const Eigen::Vector3f& p = xyz[i];
-    const double e = std::atan2(static_cast<double>(p.z()), std::hypot(static_cast<double>(p.x()), p.y()));
+    const double e = elevation(xyz[i]);
     double best = std::numeric_limits<double>::infinity();
     for (size_t b = 0; b < beams.size(); ++b) {
       const double d = std::abs(e - beams[b]);
@@ -114,8 +112,7 @@ void make_room_for_empty_scanlines(const std::vector<Eigen::Vector3f>& xyz, std:
   std::vector<std::vector<double>> elevations(static_cast<size_t>(found));
   for (size_t i = 0; i < xyz.size(); ++i) {
     if (row[i] < 0) continue;
-    const Eigen::Vector3f& p = xyz[i];
-    elevations[static_cast<size_t>(row[i])].push_back(std::atan2(static_cast<double>(p.z()), std::hypot(static_cast<double>(p.x()), p.y())));
+    elevations[static_cast<size_t>(row[i])].push_back(elevation(xyz[i]));
   }
   std::vector<double> median;
   for (std::vector<double>& e : elevations) {

@@ -159,6 +159,28 @@ Window linked_window(const Scene& s, const std::vector<Pose>& poses, Features& u
   return w;
 }
 
+// The scene's factor at the test weights, and the central differences of the window's
+// cost over every slot's pose (6 per slot).
+Terms gradient_terms(const Scene& s) {
+  Terms terms;
+  terms.factors = {&s.factor};
+  terms.weight = 100.0;
+  terms.point_weight = 10.0;
+  return terms;
+}
+Eigen::VectorXd numeric_gradient(const Window& w, const Terms& terms) {
+  Eigen::VectorXd numeric(6 * w.size());
+  const double h = 1e-6;
+  for (int k = 0; k < numeric.size(); ++k) {
+    std::vector<Pose> plus = w.poses, minus = w.poses;
+    const Vector6d e = Vector6d::Unit(k % 6) * h;
+    plus[static_cast<size_t>(k / 6)] = retract(plus[static_cast<size_t>(k / 6)], e);
+    minus[static_cast<size_t>(k / 6)] = retract(minus[static_cast<size_t>(k / 6)], -e);
+    numeric[k] = (total_cost(w, plus, terms) - total_cost(w, minus, terms)) / (2 * h);
+  }
+  return numeric;
+}
+
 TEST(JointDeskew, GradientMatchesFiniteDifferences) {
   const Vector6d v = twist(0.1, -0.2, 0.5, 4.0, 0.5, 0.2);
   const Pose start = retract(Pose::Identity(), twist(0.01, 0.02, 0.05, 0.3, -0.2, 0.1));
@@ -168,21 +190,10 @@ TEST(JointDeskew, GradientMatchesFiniteDifferences) {
   const Pose X2 = retract(start * motion_at(v, kSweep), twist(-0.002, 0.004, 0.003, -0.03, 0.01, 0.02));
   Features unused;
   const Window w = linked_window(s, {Pose::Identity(), X1, X2}, unused);
-  Terms terms;
-  terms.factors = {&s.factor};
-  terms.weight = 100.0;
-  terms.point_weight = 10.0;
+  const Terms terms = gradient_terms(s);
   const DenseSystem sys = linearize(w, terms);
   EXPECT_NEAR(sys.cost, total_cost(w, w.poses, terms), 1e-9 * sys.cost);
-  Eigen::VectorXd numeric(18);
-  const double h = 1e-6;
-  for (int k = 0; k < 18; ++k) {
-    std::vector<Pose> plus = w.poses, minus = w.poses;
-    const Vector6d e = Vector6d::Unit(k % 6) * h;
-    plus[static_cast<size_t>(k / 6)] = retract(plus[static_cast<size_t>(k / 6)], e);
-    minus[static_cast<size_t>(k / 6)] = retract(minus[static_cast<size_t>(k / 6)], -e);
-    numeric[k] = (total_cost(w, plus, terms) - total_cost(w, minus, terms)) / (2 * h);
-  }
+  const Eigen::VectorXd numeric = numeric_gradient(w, terms);
   // The interpolated Jacobians leave out terms of the order of the rotation between the
   // two poses (0.05 rad here): a few percent of the gradient.
   for (int slot = 0; slot < 3; ++slot) {
@@ -222,21 +233,10 @@ TEST(JointDeskew, GradientOfACubicCurveCoversEveryNode) {
   l.times = &s.times;
   EXPECT_EQ(curve_slots(w, 2), (CurveSlots{2, 3, 1, 4, -1, -1}));
   EXPECT_EQ(curve_slots(w, 0), (CurveSlots{0, -1, -1, -1, -1, -1}));
-  Terms terms;
-  terms.factors = {&s.factor};
-  terms.weight = 100.0;
-  terms.point_weight = 10.0;
+  const Terms terms = gradient_terms(s);
   const DenseSystem sys = linearize(w, terms);
   EXPECT_NEAR(sys.cost, total_cost(w, w.poses, terms), 1e-9 * sys.cost);
-  Eigen::VectorXd numeric(30);
-  const double h = 1e-6;
-  for (int k = 0; k < 30; ++k) {
-    std::vector<Pose> plus = w.poses, minus = w.poses;
-    const Vector6d e = Vector6d::Unit(k % 6) * h;
-    plus[static_cast<size_t>(k / 6)] = retract(plus[static_cast<size_t>(k / 6)], e);
-    minus[static_cast<size_t>(k / 6)] = retract(minus[static_cast<size_t>(k / 6)], -e);
-    numeric[k] = (total_cost(w, plus, terms) - total_cost(w, minus, terms)) / (2 * h);
-  }
+  const Eigen::VectorXd numeric = numeric_gradient(w, terms);
   // First order in the rotation between the sweep and each node (as above): the after-next
   // pose is two sweeps away (0.12 rad), so its block is allowed twice the error.
   for (int slot = 0; slot < 5; ++slot) {

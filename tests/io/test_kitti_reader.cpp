@@ -8,6 +8,7 @@
 
 #include "form/error.hpp"
 #include "form_io/kitti_reader.hpp"
+#include "form_io/azimuth.hpp"
 #include "form_io/kitti_writer.hpp"
 #include "form_io/organize.hpp"
 #include "form_io/scan_source.hpp"
@@ -97,19 +98,11 @@ TEST(KittiReader, ReadsWhatTheWriterWrites) {
 }
 
 TEST(ScanSource, LikelyBeamCountRoundsUpToASensorsBeams) {
-  EXPECT_EQ(form::io::likely_beam_count(15), 16);
-  EXPECT_EQ(form::io::likely_beam_count(16), 16);
-  EXPECT_EQ(form::io::likely_beam_count(12), 16);
-  EXPECT_EQ(form::io::likely_beam_count(30), 32);
-  EXPECT_EQ(form::io::likely_beam_count(37), 40);
-  EXPECT_EQ(form::io::likely_beam_count(61), 64);
-  EXPECT_EQ(form::io::likely_beam_count(76), 80);
-  EXPECT_EQ(form::io::likely_beam_count(120), 128);
-  // Not a few missing beams: kept (a cloud with every other ring, an unusual sensor).
-  EXPECT_EQ(form::io::likely_beam_count(8), 8);
-  EXPECT_EQ(form::io::likely_beam_count(20), 20);
-  EXPECT_EQ(form::io::likely_beam_count(44), 44);
-  EXPECT_EQ(form::io::likely_beam_count(200), 200);
+  // {found, rows}; the last four are not a few missing beams and are kept (a cloud with
+  // every other ring, an unusual sensor).
+  const std::vector<std::pair<int, int>> cases = {{15, 16}, {16, 16},  {12, 16}, {30, 32}, {37, 40}, {61, 64}, {76, 80},
+                                                  {120, 128}, {8, 8}, {20, 20}, {44, 44}, {200, 200}};
+  for (const auto& [found, rows] : cases) EXPECT_EQ(form::io::likely_beam_count(found), rows) << found;
 }
 
 // A folder of xyz-only VLP-16 sweeps whose top beam (+15 deg) returns nothing in any of them
@@ -158,9 +151,7 @@ TEST(KittiReader, ABeamThatNeverReturnsInTheSampleKeepsItsRow) {
       const size_t k = static_cast<size_t>(r * grid.cols + c);
       if (!grid.valid[k]) continue;
       ++in_row;
-      const Eigen::Vector3f& p = grid.points[k];
-      const double el = std::atan2(p.z(), std::hypot(p.x(), p.y())) * 180.0 / kPi;
-      EXPECT_NEAR(el, 15.0 - 2.0 * r, 1e-3) << r << " " << c;
+      EXPECT_NEAR(form::io::elevation(grid.points[k]) * 180.0 / kPi, 15.0 - 2.0 * r, 1e-3) << r << " " << c;
     }
     EXPECT_EQ(in_row, cols) << r;
   }
@@ -174,8 +165,7 @@ TEST(KittiReader, ABeamThatNeverReturnsInTheSampleKeepsItsRow) {
     for (int c = 0; c < short_grid.cols; ++c) {
       const size_t k = static_cast<size_t>(r * short_grid.cols + c);
       if (!short_grid.valid[k]) continue;
-      const Eigen::Vector3f& p = short_grid.points[k];
-      const double el = std::atan2(p.z(), std::hypot(p.x(), p.y())) * 180.0 / kPi;
+      const double el = form::io::elevation(short_grid.points[k]) * 180.0 / kPi;
       lo = std::min(lo, el);
       hi = std::max(hi, el);
     }
