@@ -16,6 +16,8 @@ void require(bool ok, const char* name, const std::string& why) {
 void validate(const Config& c) {
   require(c.neighbor_points >= 1, "neighbor_points", "must be >= 1");
   require(c.num_sectors >= 1, "num_sectors", "must be >= 1");
+  require(c.max_invalid_neighbor_pairs >= 0 && c.max_invalid_neighbor_pairs < c.neighbor_points,
+          "max_invalid_neighbor_pairs", "must be >= 0 and < neighbor_points (0 = every neighbour usable, the paper)");
   require(std::isfinite(c.planar_threshold) && c.planar_threshold >= 0, "planar_threshold", "must be >= 0");
   require(c.planar_feats_per_sector >= 0, "planar_feats_per_sector", "must be >= 0");
   require(c.point_feats_per_sector >= 0, "point_feats_per_sector", "must be >= 0");

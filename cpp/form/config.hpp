@@ -10,6 +10,12 @@ struct Config {
   int neighbor_points = 5;           // N_neighbor: curvature half-window and feature spacing
   int num_sectors = 6;               // N_sectors per scanline
   double planar_threshold = 1.0;     // delta_planar, on (N_neighbor * kappa)^2, in m^2 (upstream units)
+  // Beyond the paper (0: a planar candidate needs every cell within N_neighbor usable).
+  // Up to this many of its N_neighbor pairs of row neighbours (p_{i-j}, p_{i+j}) may be
+  // broken by a cell without a usable return, the nearest pair never; Eq. (1) is then
+  // taken over the intact pairs. A lone dropout no longer removes 11 cells from planar
+  // use: +3-10 % planar features on real scans, RTE_1 x0.96 on simulation (README, Choices).
+  int max_invalid_neighbor_pairs = 1;
   int planar_feats_per_sector = 50;  // N_planar
   int point_feats_per_sector = 3;    // N_point (0 = planar-only ablation)
   double radius = 1.0;               // delta_radius for the normal neighbourhood [m]

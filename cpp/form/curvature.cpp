@@ -21,14 +21,13 @@ void compute_row_validity(const Scan& scan, int row, const Config& config, std::
   for (int c = 0; c < cols; ++c) usable[c] = is_usable(scan, base + c, config) ? 1 : 0;
   std::fill(planar_valid.begin(), planar_valid.end(), std::uint8_t{0});
   std::fill(point_valid.begin(), point_valid.end(), std::uint8_t{0});
-  // Sweep k over the row; once k = c + N is reached, the window [c-N, c+N] is known.
-  int last_unusable = -1;
-  for (int k = 0; k < cols; ++k) {
-    if (!usable[k]) last_unusable = k;
-    const int c = k - n;
-    if (c < n) continue;  // also keeps c <= cols - 1 - N, since k <= cols - 1
-    planar_valid[c] = last_unusable < c - n ? 1 : 0;
+  const int max_broken = config.max_invalid_neighbor_pairs;
+  for (int c = n; c < cols - n; ++c) {
     point_valid[c] = usable[c];
+    if (!usable[c] || !usable[c - 1] || !usable[c + 1]) continue;
+    int broken = 0;
+    for (int j = 2; j <= n; ++j) broken += (usable[c - j] & usable[c + j]) ^ 1;
+    planar_valid[c] = broken <= max_broken ? 1 : 0;
   }
 }
 
@@ -47,6 +46,21 @@ double curvature(const Scan& scan, int row, int col, int n) { return loam_sum(sc
 
 double planar_score(const Scan& scan, int row, int col, int n) {
   return loam_sum(scan, row, col, n).squaredNorm();
+}
+
+double planar_score(const Scan& scan, int row, int col, int n, std::span<const std::uint8_t> usable) {
+  const Eigen::Vector3d p = scan.at(row, col).cast<double>();
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  int pairs = 0;
+  for (int j = 1; j <= n; ++j) {
+    if (!usable[static_cast<size_t>(col - j)] || !usable[static_cast<size_t>(col + j)]) continue;
+    sum += scan.at(row, col + j).cast<double>() + scan.at(row, col - j).cast<double>();
+    ++pairs;
+  }
+  // The mean pair term times N keeps the unit of planar_threshold (and the same bits
+  // as the full sum when every pair is intact).
+  const Eigen::Vector3d s = sum - 2.0 * pairs * p;
+  return (pairs == n ? s : s * (static_cast<double>(n) / pairs)).squaredNorm();
 }
 
 }  // namespace form

@@ -82,7 +82,7 @@ Features extract_features(const Scan& scan, const Config& user_config, ExtractTi
       const auto usable_row = std::span(usable).subspan(static_cast<size_t>(r) * cols, static_cast<size_t>(cols));
       compute_row_validity(scan, r, config, usable_row, s.planar_valid, s.point_valid);
       const RowBuffers buffers{s.planar_valid, s.point_valid, s.blocked,  s.candidates,
-                               s.eligible,     s.planar_out,  s.point_out};
+                               s.eligible,     s.planar_out,  s.point_out, usable_row};
       const RowCounts k = select_row_features(scan, r, config, buffers);
       if (static_cast<size_t>(k.planar + k.point) > stride) {
         throw Error("extract_features: internal error, features closer than neighbor_points on a row");

@@ -89,7 +89,7 @@ RowCounts select_row_features(const Scan& scan, int row, const Config& config, c
     int num_cand = 0;
     for (int c = range.begin; c < range.end; ++c) {
       if (!buf.planar_valid[c]) continue;  // invalid points count as +inf: never planar
-      const double score = planar_score(scan, row, c, n);
+      const double score = planar_score(scan, row, c, n, buf.usable);
       if (score < config.planar_threshold) buf.candidates[num_cand++] = planar_key(score, c);
     }
     counts.planar += select_planar_in_sector(buf.candidates.subspan(0, num_cand), config.planar_feats_per_sector, n,

@@ -60,6 +60,7 @@ struct RowBuffers {
   std::span<int> eligible;
   std::span<int> planar_out;
   std::span<int> point_out;
+  std::span<const std::uint8_t> usable;  // the row's is_usable() mask
 };
 
 struct RowCounts {

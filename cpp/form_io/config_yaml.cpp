@@ -28,6 +28,7 @@ const std::vector<Param>& params() {
       {"neighbor_points", &Config::neighbor_points, "N_neighbor: curvature half-window and feature spacing (columns)"},
       {"num_sectors", &Config::num_sectors, "N_sectors: sectors per scanline for feature spreading"},
       {"planar_threshold", &Config::planar_threshold, "delta_planar: max (N_neighbor*curvature)^2 of a planar feature [m^2]"},
+      {"max_invalid_neighbor_pairs", &Config::max_invalid_neighbor_pairs, "pairs of row neighbours of a planar candidate that may lack a usable return (0 = none, the paper; never the nearest)"},
       {"planar_feats_per_sector", &Config::planar_feats_per_sector, "N_planar: planar features per sector"},
       {"point_feats_per_sector", &Config::point_feats_per_sector, "N_point: point features per sector (0 = planar only)"},
       {"radius", &Config::radius, "delta_radius: neighbourhood radius for normals [m]"},

@@ -115,6 +115,15 @@ TEST(Estimator, InvalidConfigThrows) {
   Config six;
   six.sweep_curve_nodes = 6;
   EXPECT_NO_THROW(Estimator{six});
+  // Broken neighbour pairs: 0 to neighbor_points - 1 (the nearest pair is always needed).
+  for (const int pairs : {-1, 5}) {
+    Config p;
+    p.max_invalid_neighbor_pairs = pairs;
+    EXPECT_THROW(Estimator{p}, Error) << pairs;
+  }
+  Config four;
+  four.max_invalid_neighbor_pairs = 4;
+  EXPECT_NO_THROW(Estimator{four});
 }
 
 }  // namespace

@@ -42,6 +42,17 @@ TEST(Features, CurvatureMatchesEq1) {
   EXPECT_DOUBLE_EQ(form::curvature(grid(1, 7, line), 0, 3, 2), 0.0);
 }
 
+TEST(Features, PlanarScoreOverIntactPairs) {
+  // The parabola above with column 5 lost: at column 3 only the pair (2, 4) is intact,
+  // (0, 2, 0), scaled by N / pairs = 2 to (0, 4, 0): score 16. All intact: Eq. (1)'s 100.
+  std::vector<Vector3f> pts;
+  for (int c = 0; c < 7; ++c) pts.emplace_back(float(c), float(c * c), 0.0f);
+  const Scan s = grid(1, 7, pts);
+  const std::vector<std::uint8_t> all(7, 1), hole{1, 1, 1, 1, 1, 0, 1};
+  EXPECT_EQ(form::planar_score(s, 0, 3, 2, all), form::planar_score(s, 0, 3, 2));
+  EXPECT_DOUBLE_EQ(form::planar_score(s, 0, 3, 2, hole), 16.0);
+}
+
 TEST(Features, ValidityMasks) {
   Config cfg;
   cfg.neighbor_points = 2;
@@ -55,6 +66,7 @@ TEST(Features, ValidityMasks) {
   Scan s = grid(1, 20, pts);
   s.valid[10] = 0;
   std::vector<std::uint8_t> usable(20), planar(20), point(20);
+  cfg.max_invalid_neighbor_pairs = 0;  // the paper's rule
   form::compute_row_validity(s, 0, cfg, usable, planar, point);
   const std::vector<std::uint8_t> want_usable{1, 1, 1, 0, 1, 1, 1, 1, 1, 1, 0, 1, 1, 1, 1, 0, 1, 0, 1, 1};
   // Planar: columns 2..17 only, and nothing within +-2 of columns 3, 10, 15, 17.
@@ -62,6 +74,14 @@ TEST(Features, ValidityMasks) {
   const std::vector<std::uint8_t> want_point{0, 0, 1, 0, 1, 1, 1, 1, 1, 1, 0, 1, 1, 1, 1, 0, 1, 0, 0, 0};
   EXPECT_EQ(usable, want_usable);
   EXPECT_EQ(planar, want_planar);
+  EXPECT_EQ(point, want_point);
+  // One broken pair allowed: both row neighbours usable, the pair (c-2, c+2) may not be.
+  // Column 5 (pair 3, 7), 8 (6, 10), 12 (10, 14) and 13 (11, 15) join; 4, 9, 11, 14 and 16
+  // stay out (a neighbour unusable), as do the end columns.
+  cfg.max_invalid_neighbor_pairs = 1;
+  form::compute_row_validity(s, 0, cfg, usable, planar, point);
+  const std::vector<std::uint8_t> want_one{0, 0, 0, 0, 0, 1, 1, 1, 1, 0, 0, 0, 1, 1, 0, 0, 0, 0, 0, 0};
+  EXPECT_EQ(planar, want_one);
   EXPECT_EQ(point, want_point);
 }
 

@@ -218,26 +218,39 @@ TEST(Features, NothingOnOrNearInvalidPoints) {
     s.valid[static_cast<size_t>(s.index(5, c))] = 0;
     s.points[static_cast<size_t>(s.index(6, c))] = Vector3f::Constant(std::nanf(""));
   }
-  const Config cfg;
-  const int n = cfg.neighbor_points;
   auto bad = [&](int idx) { return idx % 37 == 0 || idx / s.cols == 5 || idx / s.cols == 6; };
-  const form::Features f = form::extract_features(s, cfg);
-  ASSERT_GT(f.planar_points.size(), 100u);
-  ASSERT_GT(f.point_points.size(), 100u);
-  for (const int idx : f.planar_index) {
-    const int c = idx % s.cols;
-    ASSERT_GE(c, n);
-    ASSERT_LT(c, s.cols - n);
-    for (int d = -n; d <= n; ++d) ASSERT_FALSE(bad(idx + d)) << "planar " << idx << " near bad " << idx + d;
+  // The paper's rule (no unusable cell within +-N) and the default (one broken pair of
+  // neighbours, never the nearest), which has to take planar features beside dropouts.
+  for (const int max_broken : {0, 1}) {
+    Config cfg;
+    cfg.max_invalid_neighbor_pairs = max_broken;
+    const int n = cfg.neighbor_points;
+    const form::Features f = form::extract_features(s, cfg);
+    ASSERT_GT(f.planar_points.size(), 100u);
+    ASSERT_GT(f.point_points.size(), 100u);
+    int beside_dropout = 0;
+    for (const int idx : f.planar_index) {
+      const int c = idx % s.cols;
+      ASSERT_GE(c, n);
+      ASSERT_LT(c, s.cols - n);
+      for (int d = -1; d <= 1; ++d) ASSERT_FALSE(bad(idx + d)) << "planar " << idx << " beside bad " << idx + d;
+      int broken = 0;
+      for (int j = 2; j <= n; ++j) broken += (bad(idx - j) || bad(idx + j)) ? 1 : 0;
+      ASSERT_LE(broken, max_broken) << "planar " << idx;
+      beside_dropout += broken > 0 ? 1 : 0;
+    }
+    if (max_broken > 0) {
+      EXPECT_GT(beside_dropout, 20);
+    }
+    for (const int idx : f.point_index) {
+      const int c = idx % s.cols;
+      ASSERT_GE(c, n);
+      ASSERT_LT(c, s.cols - n);
+      ASSERT_FALSE(bad(idx)) << "point feature on bad cell " << idx;
+    }
+    for (const auto& p : f.point_points) ASSERT_TRUE(p.allFinite());
+    for (const auto& p : f.planar_normals) ASSERT_TRUE(p.allFinite());
   }
-  for (const int idx : f.point_index) {
-    const int c = idx % s.cols;
-    ASSERT_GE(c, n);
-    ASSERT_LT(c, s.cols - n);
-    ASSERT_FALSE(bad(idx)) << "point feature on bad cell " << idx;
-  }
-  for (const auto& p : f.point_points) ASSERT_TRUE(p.allFinite());
-  for (const auto& p : f.planar_normals) ASSERT_TRUE(p.allFinite());
 }
 
 TEST(Features, SectorCapSpacingAndOrder) {
