@@ -142,7 +142,11 @@ void Estimator::Impl::optimize(int k) {
   const LinearTerm prediction = prediction_prior(k, w.poses[static_cast<size_t>(kslot)]);
   // Poses the loop has already produced: matching can flip a few correspondences back
   // and forth, so the pose cycles between nearby values and never settles. Returning to
-  // an earlier pose means the loop has converged as far as matching allows.
+  // an earlier pose means the loop has converged as far as matching allows. Each is the
+  // pose an iteration started from: with the scan's own motion estimated, its refinement
+  // and the window's solve can take the pose back and forth between two values 5 mm apart
+  // (remembering the refined pose instead left 24 of 100 forest ATV scans at the 30
+  // iterations' cap).
   std::array<Pose, kCycleMemory> seen;
   int num_seen = 0;
   // From the third scan on: before, the pose itself is predicted from rest.
@@ -201,7 +205,7 @@ void Estimator::Impl::optimize(int k) {
       stats.icp_cycles = 1;
       break;
     }
-    seen[static_cast<size_t>(num_seen % kCycleMemory)] = before;
+    seen[static_cast<size_t>(num_seen % kCycleMemory)] = start;
     ++num_seen;
     const double step = local(before, after).norm();
     if (it + 1 < config.max_num_rematches && icp_out_of_time(it + 1, ms_since(t_iteration), step, step_before)) {

@@ -67,6 +67,31 @@ TEST(ScanVelocityOnSimulation, HandheldWalkIsMoreAccurate) {
   EXPECT_GT(r.share, 0.9);           // all but the first two scans
 }
 
+// With the scan's velocity estimated, each ICP iteration refines pose and velocity from the
+// matches, then solves the pose with the window; the two can send the pose back and forth
+// between two values millimetres apart. The loop has to see that cycle and stop, instead of
+// running to max_num_rematches.
+TEST(ScanVelocityOnSimulation, IcpLoopStopsWhenItCycles) {
+  const sim::Simulator s(sim::sim_case("campus", "vlp16", "handheld", 5.0));
+  Config c;
+  c.num_threads = 1;
+  Estimator est(c);
+  int at_cap = 0, cycles = 0, estimated = 0;
+  for (int i = 0; i < s.num_scans(); ++i) {
+    const sim::SimScan scan = s.scan(i);
+    est.register_scan(scan.scan, scan.stamp);
+    const ScanStats& st = est.last_stats();
+    at_cap += st.icp_iterations >= c.max_num_rematches ? 1 : 0;
+    cycles += st.icp_cycles;
+    estimated += st.velocity_estimated ? 1 : 0;
+  }
+  std::printf("campus/vlp16/handheld 5 s: %d scans stopped on a cycle, %d at the cap, %d estimated\n", cycles,
+              at_cap, estimated);
+  EXPECT_GT(estimated, s.num_scans() / 2);
+  EXPECT_GT(cycles, 0);
+  EXPECT_EQ(at_cap, 0);
+}
+
 // A car's previous sweeps' velocity is good to a few centimetres of deskew error (measured
 // 0.009-0.014 m RMS on urban/hdl64): the gate stays shut after the start.
 TEST(ScanVelocityOnSimulation, GateKeepsTheCarsPrediction) {
