@@ -61,6 +61,9 @@ pyb::dict stats_dict(const ScanStats& s) {
   d["planar_matches"] = s.planar_matches;
   d["point_matches"] = s.point_matches;
   d["icp_iterations"] = s.icp_iterations;
+  d["icp_cycles"] = s.icp_cycles;
+  d["semilinear_lm_iterations"] = s.semilinear_lm_iterations;
+  d["full_lm_iterations"] = s.full_lm_iterations;
   d["window_size"] = s.window_size;
   d["keyscans"] = s.keyscans;
   d["map_points"] = s.map_points;
@@ -115,6 +118,9 @@ void bind_results(pyb::module_& m) {
       .def_readonly("planar_matches", &ScanStats::planar_matches)
       .def_readonly("point_matches", &ScanStats::point_matches)
       .def_readonly("icp_iterations", &ScanStats::icp_iterations)
+      .def_readonly("icp_cycles", &ScanStats::icp_cycles, "1 when the ICP loop stopped on returning to an earlier pose")
+      .def_readonly("semilinear_lm_iterations", &ScanStats::semilinear_lm_iterations, "summed over the ICP loop")
+      .def_readonly("full_lm_iterations", &ScanStats::full_lm_iterations)
       .def_readonly("window_size", &ScanStats::window_size)
       .def_readonly("keyscans", &ScanStats::keyscans)
       .def_readonly("map_points", &ScanStats::map_points)

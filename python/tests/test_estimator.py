@@ -20,6 +20,8 @@ def test_register_tracks_the_ground_truth(sim, sim_scans, one_thread):
     st = est.last_stats
     assert st.scan == 29 and st.planar_features > 0 and st.icp_iterations >= 1
     assert st.to_dict()["planar_features"] == st.planar_features
+    assert st.full_lm_iterations >= 1 and st.semilinear_lm_iterations >= 1
+    assert st.icp_cycles in (0, 1) and st.to_dict()["full_lm_iterations"] == st.full_lm_iterations
     assert 0.0 <= st.ms_normals <= st.ms_extract and st.to_dict()["ms_normals"] == st.ms_normals
     assert st.feature_fraction == 1.0 and not st.late and not st.icp_budget_stop and not st.lm_budget_stop  # no budget
     assert np.allclose(est.current_pose, poses[-1])
