@@ -124,6 +124,9 @@ TEST(Estimator, InvalidConfigThrows) {
   Config four;
   four.max_invalid_neighbor_pairs = 4;
   EXPECT_NO_THROW(Estimator{four});
+  Config reach;
+  reach.normal_adjacent_factor = -1.0;
+  EXPECT_THROW(Estimator{reach}, Error);
 }
 
 }  // namespace

@@ -3,7 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <numbers>
 #include <vector>
 
 #include "form/curvature.hpp"
@@ -212,4 +214,45 @@ TEST(Features, NormalFromScatterPlaneAndLine) {
   const auto nz = form::normal_from_scatter(flat, 6, 5, f);
   ASSERT_TRUE(nz.has_value());
   EXPECT_NEAR(std::abs(nz->z()), 1.0, 1e-12);
+}
+
+namespace {
+// Three scanlines 2 deg apart (a VLP-16's spacing) of 21 columns 0.2 deg apart, each point
+// on the wall x = range(row) ahead of the sensor.
+Scan three_rows(const std::array<double, 3>& range) {
+  std::vector<Vector3f> pts;
+  for (int r = 0; r < 3; ++r) {
+    const double el = (r - 1) * 2.0 * std::numbers::pi / 180.0;
+    for (int c = 0; c < 21; ++c) {
+      const double az = (c - 10) * 0.2 * std::numbers::pi / 180.0;
+      const double x = range[static_cast<size_t>(r)];
+      pts.emplace_back(float(x), float(x * std::tan(az)), float(x * std::tan(el) / std::cos(az)));
+    }
+  }
+  return grid(3, 21, pts);
+}
+}  // namespace
+
+TEST(Features, NormalReachesTheAdjacentRowsOfASparseSensor) {
+  // A wall 30 m away: its rows are 1.05 m apart, more than `radius` (1 m). Only the
+  // reach scaled with the rays' angle (2 x 30 m x 2 deg = 2.1 m) finds a normal.
+  const Scan far = three_rows({30.0, 30.0, 30.0});
+  const std::vector<std::uint8_t> usable(static_cast<size_t>(far.size()), 1);
+  Config c;
+  EXPECT_EQ(c.normal_adjacent_factor, 2.0);
+  const auto n = form::estimate_normal(far, usable, 1, 10, c);
+  ASSERT_TRUE(n.has_value());
+  EXPECT_NEAR((*n - Vector3d(-1, 0, 0)).norm(), 0.0, 1e-3);  // faces the sensor
+  c.normal_adjacent_factor = 0.0;  // within radius only
+  EXPECT_FALSE(form::estimate_normal(far, usable, 1, 10, c).has_value());
+  // 5 m away, with the other rows on a wall 3 m behind: the scaled reach (0.35 m) is
+  // below the radius, which then applies, so the far rows never join.
+  const Scan step = three_rows({8.0, 5.0, 8.0});
+  c.normal_adjacent_factor = 2.0;
+  EXPECT_FALSE(form::estimate_normal(step, usable, 1, 10, c).has_value());
+  // The near wall alone, its rows 0.17 m apart: a normal with either setting.
+  const Scan near = three_rows({5.0, 5.0, 5.0});
+  EXPECT_TRUE(form::estimate_normal(near, usable, 1, 10, c).has_value());
+  c.normal_adjacent_factor = 0.0;
+  EXPECT_TRUE(form::estimate_normal(near, usable, 1, 10, c).has_value());
 }

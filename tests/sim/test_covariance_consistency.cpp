@@ -195,13 +195,17 @@ INSTANTIATE_TEST_SUITE_P(Motions, Consistency,
 
 // Absolute poses against ground truth with the drift model (drift.hpp, defaults). Without
 // it the absolute covariance only composes the per-scan information and is overconfident
-// where small systematic errors add up. Measured (5 s): urban/vlp16/car seed 2: causal mean
-// 11.4 with drift, 21.6 without; campus/os1-64/handheld seed 1: 3.4 and 15.2 (README). The
-// band is 6 / 4 to 6 x 2.5; the car's first seed drifts so little that it is inside the
-// band without the model too, so this car case is its second seed.
+// where small systematic errors add up. Measured (5 s): campus/os1-64/handheld seed 1:
+// causal mean 6.1 with drift, 22.3 without (2026-12-13; the README's table, earlier: 3.4 and
+// 15.2). The band is 6 / 4 to 6 x 2.5. The
+// VLP-16 car drifts less since its far features have normals (normal_adjacent_factor,
+// 2026-12-13): causal mean with / without the model seeds 2-5 3.7 / 6.1, 7.4 / 13.4,
+// 5.9 / 12.5, 3.4 / 8.1 (before, seed 2 11.4 / 21.6), so for it the model has to halve the
+// NEES, not bring it from outside the band; its case is seed 3.
 struct AbsCase {
   const char *scene, *sensor, *motion;
   unsigned seed;
+  bool overconfident_without_drift;  // outside the band without the drift model
 };
 void PrintTo(const AbsCase& c, std::ostream* os) { *os << c.scene << "/" << c.sensor << "/" << c.motion << "/s" << c.seed; }
 class AbsoluteConsistency : public ::testing::TestWithParam<AbsCase> {};
@@ -223,14 +227,18 @@ TEST_P(AbsoluteConsistency, AbsolutePoseNeesWithDriftHasTheChiSquareMean) {
   none.drift_sigma = none.drift_sigma_deg = none.drift_turn_sigma = none.drift_turn_sigma_deg = 0.0;
   const Nees r = measure(o, none);
   print(name + " no drift", r);
-  EXPECT_GT(r.causal.mean(), 6.0 * 2.5);
+  EXPECT_GT(r.causal.mean(), 1.5 * n.causal.mean());
+  if (k.overconfident_without_drift) {
+    EXPECT_GT(r.causal.mean(), 6.0 * 2.5);
+  }
   // The relative covariances do not change (the drift is in the absolute ones only).
   EXPECT_DOUBLE_EQ(r.rel1.mean(), n.rel1.mean());
   EXPECT_DOUBLE_EQ(r.rel5.mean(), n.rel5.mean());
 }
 
 INSTANTIATE_TEST_SUITE_P(Motions, AbsoluteConsistency,
-                         ::testing::Values(AbsCase{"urban", "vlp16", "car", 2}, AbsCase{"campus", "os1-64", "handheld", 1}),
+                         ::testing::Values(AbsCase{"urban", "vlp16", "car", 3, false},
+                                           AbsCase{"campus", "os1-64", "handheld", 1, true}),
                          [](const auto& info) { return std::string(info.param.motion); });
 
 // The measurement behind the README table (slow: run with --gtest_also_run_disabled_tests).
