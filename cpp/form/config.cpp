@@ -23,8 +23,8 @@ void validate(const Config& c) {
   require(c.point_feats_per_sector >= 0, "point_feats_per_sector", "must be >= 0");
   require(std::isfinite(c.radius) && c.radius > 0, "radius", "must be > 0");
   require(c.min_points >= 3, "min_points", "must be >= 3");
-  require(std::isfinite(c.normal_adjacent_factor) && c.normal_adjacent_factor >= 0, "normal_adjacent_factor",
-          "must be >= 0 (0 = the adjacent scanline's point within radius only)");
+  require(std::isfinite(c.normal_adjacent_reach) && c.normal_adjacent_reach > 0, "normal_adjacent_reach",
+          "must be > 0 (in units of radius)");
   require(std::isfinite(c.min_range) && c.min_range >= 0, "min_range", "must be >= 0");
   require(std::isfinite(c.max_range) && c.max_range > c.min_range, "max_range", "must be > min_range");
   require(std::isfinite(c.max_dist_matching) && c.max_dist_matching > 0, "max_dist_matching", "must be > 0");

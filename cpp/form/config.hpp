@@ -27,11 +27,11 @@ struct Config {
   // Half-width, in columns, of the window searched on the adjacent scanlines for a
   // normal's nearest point; <= 0 searches the whole scanline (the authors' choice).
   int normal_search_columns = 32;
-  // A normal's nearest point on an adjacent scanline may also lie up to this many times
-  // range x (angle between the two rays) from the feature, at most 4 radius (0: within
-  // `radius` only, as until 2026-12-13; the paper sets no bound). A VLP-16's rows are 1 m
-  // apart at 29 m: far features had no normal (README, Choices).
-  double normal_adjacent_factor = 2.0;
+  // A normal's nearest point on an adjacent scanline may lie up to this many `radius`
+  // from the feature (the paper sets no bound; 1 until 2026-12-13). A sparse sensor's
+  // rows are farther apart than `radius` on far walls and on the ground a few metres
+  // out (a VLP-16's 2 deg: 1 m at 29 m), so those features had no normal (README, Choices).
+  double normal_adjacent_reach = 2.0;
 
   // --- Motion compensation (beyond the paper) ---
   // Deskew keypoints with the window's own velocity (needs per-point times), repaired

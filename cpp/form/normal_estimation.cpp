@@ -2,7 +2,6 @@
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
-#include <cmath>
 
 namespace form {
 
@@ -69,10 +68,10 @@ void add_row_neighbours(const Scan& scan, std::span<const std::uint8_t> usable, 
 }
 
 // Column of the nearest usable point to f on `row` within the search window and
-// closer than `reach`, or -1; its squared distance in `d2`. Distances in float: the
-// points are float anyway and this loop is the widest part of normal estimation.
+// closer than `reach`, or -1. Distances in float: the points are float anyway and
+// this loop is the widest part of normal estimation.
 int nearest_on_row(const Scan& scan, std::span<const std::uint8_t> usable, int row, int col,
-                   const Eigen::Vector3d& f, const Config& config, double reach, float& d2_out) {
+                   const Eigen::Vector3d& f, const Config& config, double reach) {
   int lo = 0;
   int hi = scan.cols - 1;
   if (config.normal_search_columns > 0) {
@@ -92,18 +91,7 @@ int nearest_on_row(const Scan& scan, std::span<const std::uint8_t> usable, int r
       best_col = c;
     }
   }
-  d2_out = best;
   return best_col;
-}
-
-// Whether the adjacent row's nearest point q, at squared distance d2 from f, may join f's
-// neighbourhood: within `radius`, or (normal_adjacent_factor > 0) within that factor times
-// the gap a surface facing the sensor leaves between the two rays at f's range.
-bool adjacent_in_reach(const Eigen::Vector3d& f, const Eigen::Vector3d& q, float d2, const Config& config) {
-  if (d2 < static_cast<float>(config.radius * config.radius)) return true;
-  if (config.normal_adjacent_factor <= 0) return false;
-  const double angle = std::atan2(f.cross(q).norm(), f.dot(q));
-  return std::sqrt(static_cast<double>(d2)) < config.normal_adjacent_factor * f.norm() * angle;
 }
 
 }  // namespace
@@ -113,18 +101,14 @@ std::optional<Eigen::Vector3d> estimate_normal(const Scan& scan, std::span<const
   Neighbourhood hood;
   hood.f = scan.at(row, col).cast<double>();
   add_row_neighbours(scan, usable, row, col, hood.f, config, hood);
-  // The search reaches kAdjacentReach x radius when the gap may exceed the radius.
-  constexpr double kAdjacentReach = 4.0;
-  const double reach = config.normal_adjacent_factor > 0 ? kAdjacentReach * config.radius : config.radius;
+  const double reach = config.normal_adjacent_reach * config.radius;
   bool adjacent = false;
   for (const int r : {row - 1, row + 1}) {
     if (r < 0 || r >= scan.rows) continue;
-    float d2 = 0.0f;
-    const int qc = nearest_on_row(scan, usable, r, col, hood.f, config, reach, d2);
+    const int qc = nearest_on_row(scan, usable, r, col, hood.f, config, reach);
     if (qc < 0) continue;
-    const Eigen::Vector3d q = scan.at(r, qc).cast<double>();
-    if (!adjacent_in_reach(hood.f, q, d2, config)) continue;
     adjacent = true;
+    const Eigen::Vector3d q = scan.at(r, qc).cast<double>();
     hood.add(q);
     add_row_neighbours(scan, usable, r, qc, q, config, hood);
   }

@@ -27,10 +27,8 @@ std::optional<Eigen::Vector3d> normal_from_scatter(const Eigen::Matrix3d& sigma,
 //    closer than `radius` to f (a walk stops at the first that is not);
 //  - on each adjacent row (row - 1, row + 1), the nearest usable point q to f among
 //    the columns col +- normal_search_columns (whole row if <= 0; clamped, no wrap)
-//    with ||q - f|| < radius, or, with normal_adjacent_factor k > 0, < 4 radius and
-//    < k ||f|| angle(f, q): the rows of a sparse sensor are farther apart than the
-//    radius at range (the authors have no gate here), plus q's own row neighbours
-//    walked the same way but within `radius` of q.
+//    with ||q - f|| < normal_adjacent_reach x radius (the authors have no gate here),
+//    plus q's own row neighbours walked the same way but within `radius` of q.
 // Fails when neither adjacent row gives a q, or as normal_from_scatter().
 // `usable` is the full-scan mask (rows * cols) from compute_row_validity().
 std::optional<Eigen::Vector3d> estimate_normal(const Scan& scan, std::span<const std::uint8_t> usable, int row,

@@ -34,7 +34,7 @@ const std::vector<Param>& params() {
       {"radius", &Config::radius, "delta_radius: neighbourhood radius for normals [m]"},
       {"min_points", &Config::min_points, "minimum neighbourhood size for a normal"},
       {"upstream_point_selection", &Config::upstream_point_selection, "take point features as the authors' code does (more than N_point)"},
-      {"normal_adjacent_factor", &Config::normal_adjacent_factor, "a normal's adjacent-scanline point may be this many times range x ray angle away (at most 4 radius; 0 = within radius)"},
+      {"normal_adjacent_reach", &Config::normal_adjacent_reach, "a normal's nearest point on an adjacent scanline may be this many radius away"},
       {"normal_search_columns", &Config::normal_search_columns, "half-width of the adjacent-scanline search for normals (<= 0: whole row)"},
       {"deskew", &Config::deskew, "deskew keypoints within each sweep from the window's motion (needs point times)"},
       {"estimate_scan_velocity", &Config::estimate_scan_velocity, "estimate the newest scan's velocity from its distortion, with its pose"},

@@ -125,7 +125,7 @@ TEST(Estimator, InvalidConfigThrows) {
   four.max_invalid_neighbor_pairs = 4;
   EXPECT_NO_THROW(Estimator{four});
   Config reach;
-  reach.normal_adjacent_factor = -1.0;
+  reach.normal_adjacent_reach = 0.0;
   EXPECT_THROW(Estimator{reach}, Error);
 }
 

@@ -235,24 +235,23 @@ Scan three_rows(const std::array<double, 3>& range) {
 
 TEST(Features, NormalReachesTheAdjacentRowsOfASparseSensor) {
   // A wall 30 m away: its rows are 1.05 m apart, more than `radius` (1 m). Only the
-  // reach scaled with the rays' angle (2 x 30 m x 2 deg = 2.1 m) finds a normal.
+  // default reach of 2 radius finds a normal.
   const Scan far = three_rows({30.0, 30.0, 30.0});
   const std::vector<std::uint8_t> usable(static_cast<size_t>(far.size()), 1);
   Config c;
-  EXPECT_EQ(c.normal_adjacent_factor, 2.0);
+  EXPECT_EQ(c.normal_adjacent_reach, 2.0);
   const auto n = form::estimate_normal(far, usable, 1, 10, c);
   ASSERT_TRUE(n.has_value());
   EXPECT_NEAR((*n - Vector3d(-1, 0, 0)).norm(), 0.0, 1e-3);  // faces the sensor
-  c.normal_adjacent_factor = 0.0;  // within radius only
+  c.normal_adjacent_reach = 1.0;  // within radius, as before
   EXPECT_FALSE(form::estimate_normal(far, usable, 1, 10, c).has_value());
-  // 5 m away, with the other rows on a wall 3 m behind: the scaled reach (0.35 m) is
-  // below the radius, which then applies, so the far rows never join.
+  // 5 m away, with the other rows on a wall 3 m behind: beyond the reach, so they never join.
   const Scan step = three_rows({8.0, 5.0, 8.0});
-  c.normal_adjacent_factor = 2.0;
+  c.normal_adjacent_reach = 2.0;
   EXPECT_FALSE(form::estimate_normal(step, usable, 1, 10, c).has_value());
-  // The near wall alone, its rows 0.17 m apart: a normal with either setting.
+  // The near wall alone, its rows 0.17 m apart: a normal with either reach.
   const Scan near = three_rows({5.0, 5.0, 5.0});
   EXPECT_TRUE(form::estimate_normal(near, usable, 1, 10, c).has_value());
-  c.normal_adjacent_factor = 0.0;
+  c.normal_adjacent_reach = 1.0;
   EXPECT_TRUE(form::estimate_normal(near, usable, 1, 10, c).has_value());
 }

@@ -57,10 +57,11 @@ TEST(OdometryOnSimulation, UndistortedDriveIsAccurate) {
 }
 
 // velocity_prior_scale (default 2): the soft constant-velocity prior between consecutive
-// window poses removes most of a car's scan-to-scan jitter (measured on this 6 s drive:
-// smoothed RTE_1 0.0103 -> 0.0064 m). RTE_30 0.0297 -> 0.0300 m: since planar features may
-// sit beside a dropout (max_invalid_neighbor_pairs) the drift is as low without it (with the
-// paper's rule 0.054 -> 0.036), so only its not adding drift is asserted.
+// window poses removes much of a car's scan-to-scan jitter (measured on this 6 s drive:
+// smoothed RTE_1 0.0043 -> 0.0033 m; 0.0107 -> 0.0063 before planar features could sit beside
+// a dropout and normals reach 2 radius to the adjacent scanline, 2026-12-13). RTE_30 0.0177
+// -> 0.0177 m (earlier 0.054 -> 0.036): the drift is as low without it now, so only its not
+// adding drift is asserted.
 TEST(OdometryOnSimulation, VelocityPriorSmoothsTheCarsSteps) {
   sim::SimOptions o;
   o.sensor = "vlp16";
@@ -71,7 +72,7 @@ TEST(OdometryOnSimulation, VelocityPriorSmoothsTheCarsSteps) {
   Config off = on;
   off.velocity_prior_scale = 0.0;
   const Errors a = run(o, off), b = run(o, on);
-  EXPECT_LT(b.smoothed.rte[0].trans_rmse_m, 0.75 * a.smoothed.rte[0].trans_rmse_m);
+  EXPECT_LT(b.smoothed.rte[0].trans_rmse_m, 0.85 * a.smoothed.rte[0].trans_rmse_m);
   EXPECT_LT(b.smoothed.rte[1].trans_rmse_m, 1.05 * a.smoothed.rte[1].trans_rmse_m);
 }
 
