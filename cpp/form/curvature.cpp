@@ -1,6 +1,7 @@
 #include "form/curvature.hpp"
 
 #include <algorithm>
+#include <limits>
 
 namespace form {
 
@@ -59,6 +60,7 @@ double planar_score(const Scan& scan, int row, int col, int n, std::span<const s
   }
   // The mean pair term times N keeps the unit of planar_threshold (and the same bits
   // as the full sum when every pair is intact).
+  if (pairs == 0) return std::numeric_limits<double>::infinity();  // never planar
   const Eigen::Vector3d s = sum - 2.0 * pairs * p;
   return (pairs == n ? s : s * (static_cast<double>(n) / pairs)).squaredNorm();
 }

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <vector>
 
@@ -53,6 +54,8 @@ TEST(Features, PlanarScoreOverIntactPairs) {
   const std::vector<std::uint8_t> all(7, 1), hole{1, 1, 1, 1, 1, 0, 1};
   EXPECT_EQ(form::planar_score(s, 0, 3, 2, all), form::planar_score(s, 0, 3, 2));
   EXPECT_DOUBLE_EQ(form::planar_score(s, 0, 3, 2, hole), 16.0);
+  const std::vector<std::uint8_t> none{1, 0, 0, 1, 0, 0, 1};  // no intact pair: never planar
+  EXPECT_EQ(form::planar_score(s, 0, 3, 2, none), std::numeric_limits<double>::infinity());
 }
 
 TEST(Features, ValidityMasks) {
