@@ -58,9 +58,9 @@ double planar_score(const Scan& scan, int row, int col, int n, std::span<const s
     sum += scan.at(row, col + j).cast<double>() + scan.at(row, col - j).cast<double>();
     ++pairs;
   }
+  if (pairs == 0) return std::numeric_limits<double>::infinity();  // never planar
   // The mean pair term times N keeps the unit of planar_threshold (and the same bits
   // as the full sum when every pair is intact).
-  if (pairs == 0) return std::numeric_limits<double>::infinity();  // never planar
   const Eigen::Vector3d s = sum - 2.0 * pairs * p;
   return (pairs == n ? s : s * (static_cast<double>(n) / pairs)).squaredNorm();
 }

@@ -104,29 +104,34 @@ TEST(Estimator, MakeScanValidation) {
 }
 
 TEST(Estimator, InvalidConfigThrows) {
-  Config c;
-  c.max_dist_matching = -1;
-  EXPECT_THROW(Estimator{c}, Error);
-  for (const int nodes : {1, 7}) {
-    Config n;
-    n.sweep_curve_nodes = nodes;
-    EXPECT_THROW(Estimator{n}, Error) << nodes;
+  // Each case changes one parameter of the defaults.
+  struct Case {
+    const char* what;
+    void (*set)(Config&);
+  };
+  const Case rejected[] = {
+      {"max_dist_matching -1", [](Config& c) { c.max_dist_matching = -1; }},
+      {"sweep_curve_nodes 1", [](Config& c) { c.sweep_curve_nodes = 1; }},
+      {"sweep_curve_nodes 7", [](Config& c) { c.sweep_curve_nodes = 7; }},
+      // Broken neighbour pairs: 0 to neighbor_points - 1 (the nearest pair is always needed).
+      {"max_invalid_neighbor_pairs -1", [](Config& c) { c.max_invalid_neighbor_pairs = -1; }},
+      {"max_invalid_neighbor_pairs 5", [](Config& c) { c.max_invalid_neighbor_pairs = 5; }},
+      {"normal_adjacent_reach 0", [](Config& c) { c.normal_adjacent_reach = 0.0; }},
+  };
+  const Case accepted[] = {
+      {"sweep_curve_nodes 6", [](Config& c) { c.sweep_curve_nodes = 6; }},
+      {"max_invalid_neighbor_pairs 4", [](Config& c) { c.max_invalid_neighbor_pairs = 4; }},
+  };
+  for (const Case& k : rejected) {
+    Config c;
+    k.set(c);
+    EXPECT_THROW(Estimator{c}, Error) << k.what;
   }
-  Config six;
-  six.sweep_curve_nodes = 6;
-  EXPECT_NO_THROW(Estimator{six});
-  // Broken neighbour pairs: 0 to neighbor_points - 1 (the nearest pair is always needed).
-  for (const int pairs : {-1, 5}) {
-    Config p;
-    p.max_invalid_neighbor_pairs = pairs;
-    EXPECT_THROW(Estimator{p}, Error) << pairs;
+  for (const Case& k : accepted) {
+    Config c;
+    k.set(c);
+    EXPECT_NO_THROW(Estimator{c}) << k.what;
   }
-  Config four;
-  four.max_invalid_neighbor_pairs = 4;
-  EXPECT_NO_THROW(Estimator{four});
-  Config reach;
-  reach.normal_adjacent_reach = 0.0;
-  EXPECT_THROW(Estimator{reach}, Error);
 }
 
 }  // namespace
