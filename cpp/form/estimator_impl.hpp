@@ -64,6 +64,10 @@ struct Estimator::Impl {
   tbb::task_arena arena;
   KeyscanManager keyscans;
   std::vector<WindowScan> scans;   // sorted by id
+  // Storage of the scratch of the windows optimize() solves, kept from scan to scan so the
+  // linked sweeps' deskewed keypoints and chunk systems are not allocated afresh each time.
+  std::vector<Features> window_deskewed;
+  std::vector<SweepPairLinearization> window_linked;
   std::vector<PairFactor> factors; // every match factor between window scans
   LinearTerm prior;                // marginal prior (and the first-pose prior)
   VoxelMap planar_map, point_map;

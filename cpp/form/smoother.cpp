@@ -134,7 +134,8 @@ DenseSystem linearize(const Window& w, const Terms& terms) {
   const std::vector<Chunk> chunks = make_chunks(w, terms);
   const Sides sides = sweep_sides(w, w.poses);
   std::vector<PairLinearization> parts(chunks.size());
-  std::vector<SweepPairLinearization> linked(w.links.empty() ? 0 : chunks.size());
+  std::vector<SweepPairLinearization>& linked = w.linked;
+  if (!w.links.empty() && linked.size() < chunks.size()) linked.resize(chunks.size());
   tbb::parallel_for(size_t{0}, chunks.size(), [&](size_t i) {
     const Chunk& c = chunks[i];
     const Features& query = *sides.features[static_cast<size_t>(c.qslot)];
@@ -145,9 +146,9 @@ DenseSystem linearize(const Window& w, const Terms& terms) {
       parts[i] = linearize_pair(planar_of(c), point_of(c), query, map, Xq, Xm, terms.weight, terms.point_weight,
                                 terms.robust);
     } else {
-      linked[i] = linearize_sweep_pair(planar_of(c), point_of(c), query, map, Xq, Xm, terms.weight,
-                                       terms.point_weight, terms.robust, sides.side[static_cast<size_t>(c.qslot)],
-                                       sides.side[static_cast<size_t>(c.mslot)]);
+      linearize_sweep_pair(planar_of(c), point_of(c), query, map, Xq, Xm, terms.weight, terms.point_weight,
+                           terms.robust, sides.side[static_cast<size_t>(c.qslot)],
+                           sides.side[static_cast<size_t>(c.mslot)], linked[i]);
     }
   });
   // Serial, ordered accumulation: deterministic whatever the thread count.

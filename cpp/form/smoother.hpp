@@ -11,6 +11,7 @@
 #include "form/deskew.hpp"
 #include "form/factors.hpp"
 #include "form/lie.hpp"
+#include "form/sweep_factor.hpp"
 
 namespace form {
 
@@ -66,6 +67,8 @@ struct Window {
   mutable std::vector<Features> deskewed;
   mutable std::vector<SweepCurve> deskewed_curve;
   mutable std::vector<char> deskewed_valid;
+  // Scratch for linearize(): the linked chunks' systems, kept so their storage is reused.
+  mutable std::vector<SweepPairLinearization> linked;
   // Whether deskewed[slot] holds the slot's keypoints deskewed along `curve`.
   bool scratch_holds(size_t slot, const SweepCurve& curve) const {
     return slot < deskewed_valid.size() && deskewed_valid[slot] != 0 && same_curve(curve, deskewed_curve[slot]);

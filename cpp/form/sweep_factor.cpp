@@ -60,15 +60,15 @@ Weights bin_weights(const SweepSide& side, int bin) {
 
 }  // namespace
 
-SweepPairLinearization linearize_sweep_pair(std::span<const Match> planar, std::span<const Match> point,
-                                            const Features& query, const Features& map, const Pose& Xq,
-                                            const Pose& Xm, double planar_weight, double point_weight,
-                                            const RobustLoss& loss, const SweepSide& qside, const SweepSide& mside) {
-  SweepPairLinearization out;
+void linearize_sweep_pair(std::span<const Match> planar, std::span<const Match> point, const Features& query,
+                          const Features& map, const Pose& Xq, const Pose& Xm, double planar_weight,
+                          double point_weight, const RobustLoss& loss, const SweepSide& qside,
+                          const SweepSide& mside, SweepPairLinearization& out) {
   const int qn = qside.nodes(), mn = mside.nodes();
   out.query_nodes = qn;
-  out.H = Eigen::MatrixXd::Zero(6 * (qn + mn), 6 * (qn + mn));
-  out.g = Eigen::VectorXd::Zero(6 * (qn + mn));
+  out.H.setZero(6 * (qn + mn), 6 * (qn + mn));
+  out.g.setZero(6 * (qn + mn));
+  out.cost = 0.0;
   const bool robust = loss.active();
   // The gradient is exact to first order, match by match, over every node of both curves
   // (leaving out the outer nodes of a cubic, as before 2026-12-13, overstated a mid-sweep
@@ -179,7 +179,6 @@ SweepPairLinearization linearize_sweep_pair(std::span<const Match> planar, std::
         rows += 3;
       });
   out.H.triangularView<Eigen::StrictlyLower>() = out.H.transpose();
-  return out;
 }
 
 }  // namespace form

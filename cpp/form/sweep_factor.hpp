@@ -34,9 +34,12 @@ struct SweepPairLinearization {
   double cost = 0.0;
 };
 
-SweepPairLinearization linearize_sweep_pair(std::span<const Match> planar, std::span<const Match> point,
-                                            const Features& query, const Features& map, const Pose& Xq,
-                                            const Pose& Xm, double planar_weight, double point_weight,
-                                            const RobustLoss& loss, const SweepSide& qside, const SweepSide& mside);
+// Written into `out`, whose storage is reused when its size fits (a window's linearizations
+// keep one per chunk: allocating them afresh cost page faults, about a tenth of an ATV
+// ride's time, measured with perf).
+void linearize_sweep_pair(std::span<const Match> planar, std::span<const Match> point, const Features& query,
+                          const Features& map, const Pose& Xq, const Pose& Xm, double planar_weight,
+                          double point_weight, const RobustLoss& loss, const SweepSide& qside,
+                          const SweepSide& mside, SweepPairLinearization& out);
 
 }  // namespace form

@@ -106,6 +106,8 @@ double Estimator::Impl::match_distance(int k, int iteration) const {
 void Estimator::Impl::optimize(int k) {
   const int kslot = static_cast<int>(scans.size()) - 1;
   Window w = view();
+  w.deskewed.swap(window_deskewed);  // the storage only: no slot is valid in a new window
+  w.linked.swap(window_linked);
   std::vector<char> variable(scans.size(), config.disable_smoothing ? 0 : 1);
   // The gauge: match factors only fix the poses relative to each other, and the marginal
   // prior fixes the absolute frame ever more weakly as the run ages (its linearization
@@ -293,6 +295,8 @@ void Estimator::Impl::optimize(int k) {
     for (const LinearTerm& t : smoothness) remove_information(w, t, last.H);
     update_covariance(last, w, variable, priors);
   }
+  w.deskewed.swap(window_deskewed);
+  w.linked.swap(window_linked);
 }
 
 }  // namespace form
