@@ -61,18 +61,18 @@ const char* kStatsHeader =
     "scan,stamp,planar_features,point_features,planar_matches,point_matches,icp_iterations,window_size,"
     "keyscans,map_points,ms_extract,ms_map,ms_match,ms_semilinear,ms_full,ms_marginalize,ms_total,"
     "semilinear_lm_iterations,full_lm_iterations,ms_normals,feature_fraction,icp_budget_stop,late,lm_budget_cap,"
-    "ms_covariance,icp_cycles,velocity_estimated,keyscan_budget_cap,lm_budget_stop\n";
+    "ms_covariance,icp_cycles,velocity_estimated,keyscan_budget_cap,lm_budget_stop,linked_sweeps\n";
 
 std::string stats_line(const ScanStats& s) {
   return fmt::format("{},{:.9f},{},{},{},{},{},{},{},{},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{},{},{:.3f},{:.3f},{},{},{},"
-                     "{:.3f},{},{},{},{}\n",
+                     "{:.3f},{},{},{},{},{}\n",
                      s.scan,
                      s.stamp, s.planar_features, s.point_features, s.planar_matches, s.point_matches,
                      s.icp_iterations, s.window_size, s.keyscans, s.map_points, s.ms_extract, s.ms_map, s.ms_match,
                      s.ms_semilinear, s.ms_full, s.ms_marginalize, s.ms_total, s.semilinear_lm_iterations,
                      s.full_lm_iterations, s.ms_normals, s.feature_fraction, int(s.icp_budget_stop), int(s.late),
                      int(s.lm_budget_cap), s.ms_covariance, s.icp_cycles, int(s.velocity_estimated),
-                     s.keyscan_budget_cap, int(s.lm_budget_stop));
+                     s.keyscan_budget_cap, int(s.lm_budget_stop), s.linked_sweeps);
 }
 
 }  // namespace

@@ -65,6 +65,12 @@ struct Config {
   // simulated walks and ATV rides against 4: smoothed RTE_1 x0.93 (lower on 14), RTE_30
   // x0.98, 0.91x the Hz; 6 (the third after) drifted, RTE_30 x1.36 (README, deskew).
   int sweep_curve_nodes = 5;
+  // ... for the newest this many sweeps (0 = every sweep whose next scan is in the window,
+  // up to max_num_recent_scans); older ones keep the keypoints of their last solve. Their
+  // poses have settled, and re-deskewing them cost most of the full solve: measured on 28
+  // simulated walks and ATV rides against 0, smoothed RTE_1 x0.97, RTE_30 x0.91, causal
+  // x0.99, 0.69-0.74x the time a scan (README, deskew).
+  int joint_deskew_sweeps = 4;
 
   // --- Sensor ---
   double min_range = 1.0;    // [m], returns closer than this are invalid

@@ -57,6 +57,8 @@ struct ScanStats {
   double ms_covariance = 0;  // part of ms_total; 0 unless Config::compute_covariance
   // Config::estimate_scan_velocity: this scan's velocity was estimated (the gate was open).
   bool velocity_estimated = false;
+  // Config::joint_deskew: sweeps deskewed inside this scan's full solve.
+  int linked_sweeps = 0;
 };
 
 class Estimator {

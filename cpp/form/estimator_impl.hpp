@@ -200,6 +200,8 @@ struct Estimator::Impl {
     // Only sweeps whose velocity the gate estimated (fast-changing motion): where it stays
     // shut (cars) the chord repair below was as accurate, and cheaper (measured, README).
     if (!scans[i].velocity_estimated) return false;
+    // Only the newest sweeps (Config::joint_deskew_sweeps): older ones keep their keypoints.
+    if (config.joint_deskew_sweeps > 0 && scans.back().id - scans[i].id > config.joint_deskew_sweeps) return false;
     return scans[i].deskewed() && i + 1 < scans.size() && scans[i + 1].id == scans[i].id + 1 &&
            scans[i + 1].stamp > scans[i].stamp;
   }

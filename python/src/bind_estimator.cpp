@@ -83,6 +83,7 @@ pyb::dict stats_dict(const ScanStats& s) {
   d["keyscan_budget_cap"] = s.keyscan_budget_cap;
   d["ms_covariance"] = s.ms_covariance;
   d["velocity_estimated"] = s.velocity_estimated;
+  d["linked_sweeps"] = s.linked_sweeps;
   return d;
 }
 
@@ -141,6 +142,7 @@ void bind_results(pyb::module_& m) {
                     "keyscans the window could keep (time budget; 0: no cap)")
       .def_readonly("ms_covariance", &ScanStats::ms_covariance)
       .def_readonly("velocity_estimated", &ScanStats::velocity_estimated, "velocity estimated from the scan's distortion (estimate_scan_velocity, gate open)")
+      .def_readonly("linked_sweeps", &ScanStats::linked_sweeps, "sweeps deskewed inside this scan's full solve (joint_deskew)")
       .def("to_dict", &stats_dict)
       .def("__repr__", [](const ScanStats& s) {
         return "form.ScanStats(scan=" + std::to_string(s.scan) + ", planar=" + std::to_string(s.planar_features) +

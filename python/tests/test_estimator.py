@@ -24,6 +24,8 @@ def test_register_tracks_the_ground_truth(sim, sim_scans, one_thread):
     assert st.icp_cycles in (0, 1) and st.to_dict()["full_lm_iterations"] == st.full_lm_iterations
     assert 0.0 <= st.ms_normals <= st.ms_extract and st.to_dict()["ms_normals"] == st.ms_normals
     assert st.feature_fraction == 1.0 and not st.late and not st.icp_budget_stop and not st.lm_budget_stop  # no budget
+    # A car: the velocity gate stays shut, so no sweep is deskewed inside the smoother.
+    assert st.linked_sweeps == 0 and st.to_dict()["linked_sweeps"] == 0 and not st.velocity_estimated
     assert np.allclose(est.current_pose, poses[-1])
 
 

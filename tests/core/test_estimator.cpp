@@ -117,10 +117,12 @@ TEST(Estimator, InvalidConfigThrows) {
       {"max_invalid_neighbor_pairs -1", [](Config& c) { c.max_invalid_neighbor_pairs = -1; }},
       {"max_invalid_neighbor_pairs 5", [](Config& c) { c.max_invalid_neighbor_pairs = 5; }},
       {"normal_adjacent_reach 0", [](Config& c) { c.normal_adjacent_reach = 0.0; }},
+      {"joint_deskew_sweeps -1", [](Config& c) { c.joint_deskew_sweeps = -1; }},
   };
   const Case accepted[] = {
       {"sweep_curve_nodes 6", [](Config& c) { c.sweep_curve_nodes = 6; }},
       {"max_invalid_neighbor_pairs 4", [](Config& c) { c.max_invalid_neighbor_pairs = 4; }},
+      {"joint_deskew_sweeps 0", [](Config& c) { c.joint_deskew_sweeps = 0; }},
   };
   for (const Case& k : rejected) {
     Config c;

@@ -4,6 +4,7 @@
 // (scan_velocity_gate) keeps the previous sweeps' velocity where it is good: a car.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 
 #include <cmath>
@@ -19,9 +20,11 @@ namespace form {
 namespace {
 
 // RMS of the scan-to-scan position error of the smoothed poses [m].
-double step_error(const Config& c, const sim::Simulator& s, double* estimated_share = nullptr) {
+double step_error(const Config& c, const sim::Simulator& s, double* estimated_share = nullptr,
+                  int* max_linked = nullptr) {
   Estimator est(c);
   int estimated = 0;
+  if (max_linked) *max_linked = 0;
   std::vector<Pose> gt;
   std::map<int, Pose> smoothed;  // by scan: keyscans leave the window late
   for (int i = 0; i < s.num_scans(); ++i) {
@@ -29,6 +32,7 @@ double step_error(const Config& c, const sim::Simulator& s, double* estimated_sh
     gt.push_back(scan.pose);
     est.register_scan(scan.scan, scan.stamp);
     estimated += est.last_stats().velocity_estimated ? 1 : 0;
+    if (max_linked) *max_linked = std::max(*max_linked, est.last_stats().linked_sweeps);
     for (const SmoothedPose& p : est.pop_smoothed()) smoothed[p.scan] = p.pose;
   }
   for (const SmoothedPose& p : est.window_poses()) smoothed[p.scan] = p.pose;  // as smoothed so far
@@ -145,6 +149,26 @@ TEST(JointDeskewOnSimulation, HigherCurveOrdersFollowTheWalk) {
   EXPECT_LT(e[1], 0.9 * e[0]);
   EXPECT_LT(e[2], 0.9 * e[0]);
   EXPECT_LT(e[2], 1.1 * e[1]);
+}
+
+// Config::joint_deskew_sweeps (default 4): only the newest sweeps are deskewed in the full
+// solve, the older ones keep their last keypoints; 0 re-deskews every sweep whose next scan
+// is in the window (11 at most on this walk). Measured on 28 walks and ATV rides
+// (README): RTE_1 x0.97, 0.7x the time a scan.
+TEST(JointDeskewOnSimulation, OnlyTheNewestSweepsAreRedeskewed) {
+  const sim::Simulator s(sim::sim_case("campus", "os1-64", "handheld", 3.0));
+  Config newest;
+  newest.num_threads = 1;
+  Config every = newest;
+  every.joint_deskew_sweeps = 0;
+  int linked_newest = 0, linked_every = 0;
+  const double e_newest = step_error(newest, s, nullptr, &linked_newest);
+  const double e_every = step_error(every, s, nullptr, &linked_every);
+  std::printf("campus/os1-64/handheld 3 s: at most %d / %d sweeps linked, scan-to-scan error %.4f / %.4f m\n",
+              linked_newest, linked_every, e_newest, e_every);
+  EXPECT_EQ(linked_newest, 4);
+  EXPECT_GT(linked_every, 6);
+  EXPECT_LT(e_newest, 1.1 * e_every);
 }
 
 // Where the gate stays shut nothing is linked: a car's trajectory is the same bit for bit.
