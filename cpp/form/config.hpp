@@ -57,7 +57,8 @@ struct Config {
   // along the curve through the window poses around the sweep (sweep_curve_nodes), so their
   // keypoints move with the poses being solved (sweep_curve.hpp, sweep_factor.hpp).
   // Measured on 14 simulated walks and ATV rides: smoothed RTE_1 1.5x lower (geometric
-  // mean; 1.6-4x on campus), 0.4-0.7x the Hz there; cars unchanged (README, deskew).
+  // mean; 1.6-4x on campus), 0.4-0.7x the Hz there (0.6-0.8x since joint_deskew_sweeps);
+  // cars unchanged (README, deskew).
   bool joint_deskew = true;
   // ... along the polynomial through this many window poses (2-6): its own start and the
   // next, then alternately the one before and after (4 = cubic through the previous, own,
