@@ -51,7 +51,7 @@ class VoxelMap {
 
   double cell_size_;
   double inv_cell_size_;
-  std::vector<Eigen::Vector3i> shell1_, shell2_;  // cell offsets at Chebyshev distance 1 and 2
+  std::vector<Eigen::Vector3i> shell2_;  // cell offsets at Chebyshev distance 2
   std::vector<MapEntry> entries_;
   std::vector<std::pair<std::uint64_t, std::uint32_t>> sort_buffer_;
   // Packed keys hold x in the low bits; mix them so the table's power-of-two buckets

@@ -222,7 +222,8 @@ void Estimator::Impl::optimize(int k) {
 
   // Full nonlinear solve with every factor relinearized.
   w.links = std::move(links);
-  stats.linked_sweeps = static_cast<int>(std::count_if(w.links.begin(), w.links.end(), [](const SweepLink& l) { return l.next >= 0; }));
+  stats.linked_sweeps =
+      static_cast<int>(std::count_if(w.links.begin(), w.links.end(), [](const SweepLink& l) { return l.next >= 0; }));
   const auto t0 = Clock::now();
   // The terms this scan adds: its matches, its prediction, the velocity prior.
   Terms added = make_terms();

@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <random>
 
 #include "form/voxel_map.hpp"
@@ -35,6 +36,44 @@ TEST(VoxelMap, NearestMatchesBruteForce) {
       EXPECT_NEAR(nb.distance, best, 1e-5);
     }
   }
+}
+
+// Dense enough that the query's own cell usually holds a match, so the neighbours across the
+// farther faces are skipped: the result must still be the exact nearest.
+TEST(VoxelMap, DenseMapSkipsOnlyCellsThatCannotWin) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<float> u(-1.f, 1.f);
+  std::vector<MapEntry> entries;
+  for (int i = 0; i < 20000; ++i) entries.push_back({Eigen::Vector3f(u(rng), u(rng), u(rng)), 0, i});
+  VoxelMap map(0.8);  // cells of 0.4 m: about 130 entries each
+  map.build(entries);
+  for (int q = 0; q < 2000; ++q) {
+    const Eigen::Vector3d query(u(rng), u(rng), u(rng));
+    double best = 0.8;
+    int best_i = -1;
+    for (const MapEntry& e : entries) {
+      const double d = (e.world.cast<double>() - query).norm();
+      if (d < best) {
+        best = d;
+        best_i = e.index;
+      }
+    }
+    const Neighbor nb = map.nearest(query, 0.8);
+    ASSERT_GE(nb.entry, 0);
+    EXPECT_EQ(map.entries()[static_cast<size_t>(nb.entry)].index, best_i);
+  }
+  // The nearest across a corner of the query's cell, nearer than its own cell's entry.
+  map.build({{Eigen::Vector3f(0.2f, 0.2f, 0.2f), 0, 0}, {Eigen::Vector3f(0.41f, 0.41f, 0.41f), 0, 1},
+             {Eigen::Vector3f(-0.02f, 0.2f, 0.2f), 0, 2}});
+  const Neighbor corner = map.nearest({0.39, 0.39, 0.39}, 0.8);
+  ASSERT_GE(corner.entry, 0);
+  EXPECT_EQ(map.entries()[static_cast<size_t>(corner.entry)].index, 1);
+  EXPECT_NEAR(corner.distance, std::sqrt(3.0) * 0.02, 1e-6);
+  // Across the lower face (the cell below in x), nearer than the own cell's entry.
+  const Neighbor below = map.nearest({0.01, 0.2, 0.2}, 0.8);
+  ASSERT_GE(below.entry, 0);
+  EXPECT_EQ(map.entries()[static_cast<size_t>(below.entry)].index, 2);  // 0.03 against 0.19
+  EXPECT_NEAR(below.distance, 0.03, 1e-6);
 }
 
 TEST(VoxelMap, EmptyAndRebuild) {
