@@ -2,11 +2,28 @@
 
 #include <cmath>
 #include <random>
+#include <utility>
 
 #include "form/voxel_map.hpp"
 
 namespace form {
 namespace {
+
+// The exact nearest entry within `radius` by trying every one: its index and distance, or
+// index -1.
+std::pair<int, double> brute_force_nearest(const std::vector<MapEntry>& entries, const Eigen::Vector3d& query,
+                                           double radius) {
+  double best = radius;
+  int best_i = -1;
+  for (const MapEntry& e : entries) {
+    const double d = (e.world.cast<double>() - query).norm();
+    if (d < best) {
+      best = d;
+      best_i = e.index;
+    }
+  }
+  return {best_i, best};
+}
 
 TEST(VoxelMap, NearestMatchesBruteForce) {
   std::mt19937 rng(5);
@@ -18,15 +35,7 @@ TEST(VoxelMap, NearestMatchesBruteForce) {
   ASSERT_EQ(map.size(), entries.size());
   for (int q = 0; q < 500; ++q) {
     const Eigen::Vector3d query(u(rng), u(rng), u(rng));
-    double best = 0.8;
-    int best_i = -1;
-    for (const MapEntry& e : entries) {
-      const double d = (e.world.cast<double>() - query).norm();
-      if (d < best) {
-        best = d;
-        best_i = e.index;
-      }
-    }
+    const auto [best_i, best] = brute_force_nearest(entries, query, 0.8);
     const Neighbor nb = map.nearest(query, 0.8);
     if (best_i < 0) {
       EXPECT_EQ(nb.entry, -1);
@@ -49,15 +58,7 @@ TEST(VoxelMap, DenseMapSkipsOnlyCellsThatCannotWin) {
   map.build(entries);
   for (int q = 0; q < 2000; ++q) {
     const Eigen::Vector3d query(u(rng), u(rng), u(rng));
-    double best = 0.8;
-    int best_i = -1;
-    for (const MapEntry& e : entries) {
-      const double d = (e.world.cast<double>() - query).norm();
-      if (d < best) {
-        best = d;
-        best_i = e.index;
-      }
-    }
+    const int best_i = brute_force_nearest(entries, query, 0.8).first;
     const Neighbor nb = map.nearest(query, 0.8);
     ASSERT_GE(nb.entry, 0);
     EXPECT_EQ(map.entries()[static_cast<size_t>(nb.entry)].index, best_i);
