@@ -38,6 +38,7 @@ void validate(const Config& c) {
   require(c.sweep_curve_nodes >= 2 && c.sweep_curve_nodes <= 6, "sweep_curve_nodes",
           "must be 2 (constant velocity) to 6 (window poses in a joint-deskewed sweep's curve)");
   require(c.joint_deskew_sweeps >= 0, "joint_deskew_sweeps", "must be >= 0 (0 = every sweep in the window)");
+  require(c.sweep_midpoint_scale >= 0, "sweep_midpoint_scale", "must be >= 0 (0 = off)");
   require(std::isfinite(c.point_sigma) && c.point_sigma > 0, "point_sigma", "must be > 0");
   require(std::isfinite(c.first_pose_sigma) && c.first_pose_sigma > 0, "first_pose_sigma", "must be > 0");
   require(std::isfinite(c.prediction_sigma) && c.prediction_sigma >= 0, "prediction_sigma", "must be >= 0 (0 = off)");

@@ -72,6 +72,12 @@ struct Config {
   // simulated walks and ATV rides against 0, smoothed RTE_1 x0.97, RTE_30 x0.91, causal
   // x0.99, 0.69-0.74x the time a scan (README, deskew).
   int joint_deskew_sweeps = 4;
+  // ... with a free midpoint per linked sweep (sweep_curve.hpp): the curve's offset half way
+  // through the sweep, solved with the poses, under a zero-mean prior of this many times
+  // the window's RMS velocity change per sweep (0 = off: the polynomial alone). Measured on
+  // 28 simulated walks and ATV rides against 0: smoothed RTE_1 x0.93, RTE_30 x0.85 (ATV
+  // rides, forest/hdl64 up to 0.7x), causal x0.98, 1.02-1.07x the time (README, deskew).
+  double sweep_midpoint_scale = 0.1;
 
   // --- Sensor ---
   double min_range = 1.0;    // [m], returns closer than this are invalid

@@ -49,6 +49,7 @@ struct WindowScan {
   bool velocity_estimated = false;       // from the scan's own distortion (scan_motion.hpp)
   bool joint = false;                    // deskewed in the smoother (Config::joint_deskew)
   SweepCurve joint_curve;                // when joint: the curve `features` were deskewed along
+  Vector6d midpoint = Vector6d::Zero();  // its midpoint's offset (Config::sweep_midpoint_scale)
   // ((estimate - chord to the next pose) * sweep time)^2 once the next pose is known, for
   // the covariance (estimated_distortion_covariance).
   std::optional<Vector6d> velocity_check;
@@ -185,6 +186,8 @@ struct Estimator::Impl {
         }
         l.raw = &scans[i].raw;
         l.times = &scans[i].times;
+        l.midpoint = config.sweep_midpoint_scale > 0;
+        l.midpoint_offset = scans[i].midpoint;
         if (scans[i].joint) l.features_curve = &scans[i].joint_curve;
       }
     }
@@ -212,6 +215,7 @@ struct Estimator::Impl {
     for (size_t i = 0; i < scans.size(); ++i) {
       if (!linked(i) || w.links.empty()) continue;
       WindowScan& s = scans[i];
+      s.midpoint = w.links[i].midpoint_offset;
       check_velocity(s, scans[i + 1]);
       s.velocity = velocity_between(s.pose, s.stamp, scans[i + 1].pose, scans[i + 1].stamp);
       // The solve's last evaluation was usually at these poses: its scratch holds them.
@@ -346,6 +350,7 @@ struct Estimator::Impl {
   ScanMotionCurve scan_motion_curve(const Window& w) const;
   bool velocity_gate_open(const ScanMotionPrior& prior) const;
   void optimize(int k);  // Sec. III-B, window_solve.cpp
+  bool free_midpoints(Window& w) const;
   double match_distance(int k, int iteration) const;
   void update_covariance(const DenseSystem& sys, const Window& w, const std::vector<char>& variable,
                          const std::vector<const LinearTerm*>& priors);

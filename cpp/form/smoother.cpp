@@ -106,7 +106,14 @@ CurveSlots curve_slots(const Window& w, int slot) {
   if (w.links.empty()) return out;
   const SweepLink& l = w.links[static_cast<size_t>(slot)];
   for (size_t j = 0; j < l.others; ++j) out[j + 1] = l.node[j];
+  if (l.next >= 0 && l.midpoint) out[l.others + 1] = l.midpoint_block >= 0 ? l.midpoint_block : kHeldNode;
   return out;
+}
+
+int Window::blocks() const {
+  int n = size();
+  for (const SweepLink& l : links) n = std::max(n, l.midpoint_block + 1);
+  return n;
 }
 
 SweepCurve sweep_curve(const Window& w, const std::vector<Pose>& poses, int slot) {
@@ -118,6 +125,13 @@ SweepCurve sweep_curve(const Window& w, const std::vector<Pose>& poses, int slot
     c.t[j + 1] = l.dt[j];
     c.xi[j + 1] = local(X, poses[static_cast<size_t>(l.node[j])]);
   }
+  if (l.midpoint && l.others > 0) {
+    const size_t m = l.others + 1;
+    c.t[m] = 0.5 * l.dt[0];  // half way to the next sweep
+    c.xi[m] = curve_at(c, c.t[m]) + l.midpoint_offset;
+    c.nodes = static_cast<int>(m) + 1;
+    c.midpoint = true;
+  }
   return c;
 }
 
@@ -126,8 +140,30 @@ int Window::slot(int scan_id) const {
   return (it != ids.end() && *it == scan_id) ? static_cast<int>(it - ids.begin()) : -1;
 }
 
+namespace {
+// The midpoints' zero-mean priors: 0.5 m^T diag(I) m each.
+void add_midpoint_priors(const Window& w, DenseSystem& sys) {
+  for (const SweepLink& l : w.links) {
+    if (l.next < 0 || l.midpoint_block < 0) continue;
+    const int b = 6 * l.midpoint_block;
+    sys.H.block<6, 6>(b, b).diagonal() += l.midpoint_information;
+    sys.g.segment<6>(b) += l.midpoint_information.cwiseProduct(l.midpoint_offset);
+    sys.cost += 0.5 * l.midpoint_offset.dot(l.midpoint_information.cwiseProduct(l.midpoint_offset));
+  }
+}
+double midpoint_prior_cost(const Window& w) {
+  double cost = 0.0;
+  for (const SweepLink& l : w.links) {
+    if (l.next >= 0 && l.midpoint_block >= 0)
+      cost += 0.5 * l.midpoint_offset.dot(l.midpoint_information.cwiseProduct(l.midpoint_offset));
+  }
+  return cost;
+}
+
+}  // namespace
+
 DenseSystem linearize(const Window& w, const Terms& terms) {
-  const int n = 6 * w.size();
+  const int n = 6 * w.blocks();
   DenseSystem sys;
   sys.H = Eigen::MatrixXd::Zero(n, n);
   sys.g = Eigen::VectorXd::Zero(n);
@@ -174,8 +210,11 @@ DenseSystem linearize(const Window& w, const Terms& terms) {
       return a < p.query_nodes ? c.qnodes[static_cast<size_t>(a)] : c.mnodes[static_cast<size_t>(a - p.query_nodes)];
     };
     for (int a = 0; a < blocks; ++a) {
+      if (slot(a) < 0) continue;  // a held midpoint
       sys.g.segment<6>(6 * slot(a)) += p.g.segment<6>(6 * a);
-      for (int b = 0; b < blocks; ++b) sys.H.block<6, 6>(6 * slot(a), 6 * slot(b)) += p.H.block<6, 6>(6 * a, 6 * b);
+      for (int b = 0; b < blocks; ++b) {
+        if (slot(b) >= 0) sys.H.block<6, 6>(6 * slot(a), 6 * slot(b)) += p.H.block<6, 6>(6 * a, 6 * b);
+      }
     }
     sys.cost += p.cost;
     sys.factor_cost += p.cost;
@@ -195,6 +234,7 @@ DenseSystem linearize(const Window& w, const Terms& terms) {
       }
     }
   }
+  add_midpoint_priors(w, sys);
   return sys;
 }
 
@@ -224,16 +264,28 @@ double total_cost(const Window& w, const std::vector<Pose>& poses, const Terms& 
     const Eigen::VectorXd e = term_error(w, poses, *t, nullptr);
     cost += 0.5 * e.dot(t->H * e) + t->b.dot(e);
   }
-  return cost;
+  return cost + midpoint_prior_cost(w);
 }
 
 SolveReport solve(Window& w, const Terms& terms, const std::vector<char>& variable, int max_iterations,
                   DenseSystem* last, const std::function<bool(int)>& stop_after, const DenseSystem* start) {
   SolveReport report;
-  std::vector<int> var_slots;
+  std::vector<int> var_slots;  // the free poses' blocks, then the midpoints'
   for (int s = 0; s < w.size(); ++s) {
     if (variable[static_cast<size_t>(s)] != 0) var_slots.push_back(s);
   }
+  const size_t num_poses = var_slots.size();
+  std::vector<size_t> midpoint_link;  // links[] of each midpoint block, in block order
+  for (int b = w.size(); b < w.blocks(); ++b) {
+    for (size_t s = 0; s < w.links.size(); ++s) {
+      if (w.links[s].midpoint_block == b) {
+        var_slots.push_back(b);
+        midpoint_link.push_back(s);
+      }
+    }
+  }
+  std::vector<Vector6d> midpoints(midpoint_link.size());
+  for (size_t i = 0; i < midpoint_link.size(); ++i) midpoints[i] = w.links[midpoint_link[i]].midpoint_offset;
   const int m = 6 * static_cast<int>(var_slots.size());
   if (m == 0) return report;
 
@@ -272,9 +324,13 @@ SolveReport solve(Window& w, const Terms& terms, const std::vector<char>& variab
         continue;
       }
       trial = w.poses;
-      for (size_t i = 0; i < var_slots.size(); ++i) {
+      for (size_t i = 0; i < num_poses; ++i) {
         trial[static_cast<size_t>(var_slots[i])] =
             retract(w.poses[static_cast<size_t>(var_slots[i])], delta.segment<6>(6 * static_cast<int>(i)));
+      }
+      // The midpoints' trial values are evaluated in the window (restored when rejected).
+      for (size_t i = 0; i < midpoint_link.size(); ++i) {
+        w.links[midpoint_link[i]].midpoint_offset = midpoints[i] + delta.segment<6>(6 * static_cast<int>(num_poses + i));
       }
       new_cost = total_cost(w, trial, terms);
       ++report.cost_evaluations;
@@ -291,7 +347,11 @@ SolveReport solve(Window& w, const Terms& terms, const std::vector<char>& variab
       lambda *= 10.0;
     }
     report.iterations = it + 1;
-    if (!accepted) break;
+    if (!accepted) {
+      for (size_t i = 0; i < midpoint_link.size(); ++i) w.links[midpoint_link[i]].midpoint_offset = midpoints[i];
+      break;
+    }
+    for (size_t i = 0; i < midpoint_link.size(); ++i) midpoints[i] = w.links[midpoint_link[i]].midpoint_offset;
     const double decrease = sys.cost - new_cost;
     w.poses.swap(trial);
     lambda = std::max(lambda / 10.0, 1e-9);

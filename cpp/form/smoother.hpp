@@ -52,6 +52,13 @@ struct SweepLink {
   // The curve the window's `features` of this slot were deskewed along, if any: an
   // evaluation at poses giving the same curve uses them instead of deskewing again.
   const SweepCurve* features_curve = nullptr;
+  // Config::sweep_midpoint_scale: the curve's midpoint offset (sweep_curve.hpp), its block
+  // in the systems when it is solved (after the poses' blocks; -1: held) and the diagonal
+  // information of its zero-mean prior.
+  bool midpoint = false;
+  Vector6d midpoint_offset = Vector6d::Zero();
+  int midpoint_block = -1;
+  Vector6d midpoint_information = Vector6d::Zero();
 };
 
 // The poses the solver works on. `ids` is sorted; slot i holds scan ids[i].
@@ -75,12 +82,16 @@ struct Window {
   }
   int slot(int scan_id) const;   // -1 when the scan is not in the window
   int size() const { return static_cast<int>(ids.size()); }
+  // 6-blocks of the systems: the slots' poses, then the midpoints being solved.
+  int blocks() const;
 };
 // The sweep's motion at `poses`: the polynomial through its linked poses.
 SweepCurve sweep_curve(const Window& w, const std::vector<Pose>& poses, int slot);
-// The slots of that curve's nodes in its order (the sweep's own first; -1 past the last,
-// and only the own slot for a sweep that is not linked).
+// The blocks of that curve's nodes in its order (the sweep's own slot first; -1 past the
+// last, and only the own slot for a sweep that is not linked; a held midpoint is
+// kHeldNode).
 using CurveSlots = std::array<int, kMaxCurveNodes>;
+constexpr int kHeldNode = -2;
 inline CurveSlots no_curve() {
   CurveSlots s;
   s.fill(-1);
@@ -100,7 +111,8 @@ struct Terms {
 // skipped): the match information without a prior, or a solve's H without a term.
 void remove_information(const Window& w, const LinearTerm& t, Eigen::MatrixXd& H);
 
-// Gauss-Newton normal equations over all window slots (6 per slot, slot order).
+// Gauss-Newton normal equations over all window slots (6 per slot, slot order), then the
+// midpoints being solved (Window::blocks).
 struct DenseSystem {
   Eigen::MatrixXd H;
   Eigen::VectorXd g;
@@ -126,8 +138,8 @@ struct SolveReport {
   bool stopped = false;      // ended by stop_after
 };
 
-// Levenberg-Marquardt on the poses of the slots with variable[slot] != 0; the others stay
-// fixed. Updates window.poses in place. `last`, when given, receives the last Gauss-Newton
+// Levenberg-Marquardt on the poses of the slots with variable[slot] != 0 (and the midpoints
+// with a block); the others stay fixed. Updates window.poses (and the midpoints) in place. `last`, when given, receives the last Gauss-Newton
 // system built: at the final poses, or (after a converged or stopped last step) one step
 // before them. `stop_after`, when given, is asked after each accepted iteration (with the
 // number done) whether to end the solve there; the time budget's deadline uses it. `start`,

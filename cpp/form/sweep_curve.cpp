@@ -6,17 +6,25 @@
 
 namespace form {
 
-double curve_weight(const SweepCurve& c, int node, double tau) {
+namespace {
+// Lagrange basis weight of `node` among the first n nodes.
+double lagrange(const SweepCurve& c, int n, int node, double tau) {
   double w = 1.0;
-  for (int k = 0; k < c.nodes; ++k) {
+  for (int k = 0; k < n; ++k) {
     if (k == node) continue;
     w *= (tau - c.t[static_cast<size_t>(k)]) / (c.t[static_cast<size_t>(node)] - c.t[static_cast<size_t>(k)]);
   }
   return w;
 }
+}  // namespace
+
+double curve_weight(const SweepCurve& c, int node, double tau) {
+  const int poses = c.midpoint ? c.nodes - 1 : c.nodes;
+  return lagrange(c, node < poses ? poses : c.nodes, node, tau);
+}
 
 bool same_curve(const SweepCurve& a, const SweepCurve& b) {
-  if (a.nodes != b.nodes) return false;
+  if (a.nodes != b.nodes || a.midpoint != b.midpoint) return false;
   for (size_t j = 0; j < static_cast<size_t>(a.nodes); ++j) {
     if (a.t[j] != b.t[j] || a.xi[j] != b.xi[j]) return false;
   }
@@ -25,11 +33,12 @@ bool same_curve(const SweepCurve& a, const SweepCurve& b) {
 
 Vector6d curve_at(const SweepCurve& c, double tau) {
   Vector6d xi = Vector6d::Zero();
-  for (int j = 1; j < c.nodes; ++j) xi += curve_weight(c, j, tau) * c.xi[static_cast<size_t>(j)];
+  for (int j = 1; j < c.nodes; ++j) xi += lagrange(c, c.nodes, j, tau) * c.xi[static_cast<size_t>(j)];
   return xi;
 }
 
-SweepMotion::SweepMotion(const SweepCurve& curve) : nodes_(curve.nodes), t_(curve.t) {
+SweepMotion::SweepMotion(const SweepCurve& curve)
+    : nodes_(curve.nodes), pose_nodes_(curve.midpoint ? curve.nodes - 1 : curve.nodes), t_(curve.t) {
   const int n = curve.nodes - 1;  // nodes besides the sweep start, where xi = 0
   if (n <= 0) return;
   degree_ = n;
@@ -43,9 +52,10 @@ SweepMotion::SweepMotion(const SweepCurve& curve) : nodes_(curve.nodes), t_(curv
   }
   const Eigen::MatrixXd C = V.fullPivLu().solve(X);
   for (int k = 0; k < n; ++k) c_[static_cast<size_t>(k)] = C.row(k).transpose();
+  // Weights over the poses' nodes (their Lagrange basis; the midpoint's over all nodes).
   for (int j = 0; j < nodes_; ++j) {
     double d = 1.0;
-    for (int k = 0; k < nodes_; ++k)
+    for (int k = 0; k < pose_nodes_; ++k)
       if (k != j) d *= t_[static_cast<size_t>(j)] - t_[static_cast<size_t>(k)];
     inv_den_[static_cast<size_t>(j)] = 1.0 / d;
   }
@@ -53,7 +63,7 @@ SweepMotion::SweepMotion(const SweepCurve& curve) : nodes_(curve.nodes), t_(curv
 
 double SweepMotion::basis(int node, double tau) const {
   double w = inv_den_[static_cast<size_t>(node)];
-  for (int k = 0; k < nodes_; ++k)
+  for (int k = 0; k < pose_nodes_; ++k)
     if (k != node) w *= tau - t_[static_cast<size_t>(k)];
   return w;
 }

@@ -6,18 +6,26 @@
 // Config::sweep_curve_nodes), when present, raise its degree (Lagrange), which follows a
 // sensor whose velocity changes within a sweep: on the simulator's handheld and ATV motion
 // the cubic is 4x closer to the true path than constant velocity (README, deskew).
+//
+// A curve through poses sampled once a sweep cannot follow motion faster than the sweeps
+// (an ATV's 3-4 Hz roll: through the true poses the quartic is still 0.02-0.09 deg RMS off
+// within the sweep). With a midpoint (Config::sweep_midpoint_scale) the curve gets one more
+// node, at the middle of the sweep, whose value is the polynomial's there plus a free
+// offset solved with the poses: the curve is then the polynomial plus b(tau) times the
+// offset, with b the midpoint's Lagrange weight (zero at every other node).
 #include <array>
 
 #include "form/lie.hpp"
 
 namespace form {
 
-constexpr int kMaxCurveNodes = 6;
+constexpr int kMaxCurveNodes = 7;  // up to 6 poses and the midpoint
 
 struct SweepCurve {
   int nodes = 2;
   std::array<double, kMaxCurveNodes> t{};  // node times relative to the sweep start [s]
   std::array<Vector6d, kMaxCurveNodes> xi = zero_nodes();
+  bool midpoint = false;  // the last node is the midpoint (its weight is b(tau), above)
 
  private:
   static std::array<Vector6d, kMaxCurveNodes> zero_nodes() {
@@ -29,7 +37,8 @@ struct SweepCurve {
 // Exactly the same curve (the deskew along it is then the same, bit for bit).
 bool same_curve(const SweepCurve& a, const SweepCurve& b);
 
-// Lagrange basis weight of `node` at time tau.
+// The derivative of the curve at tau by a node's value (reference; SweepMotion evaluates it
+// faster): the Lagrange weight among the poses' nodes, and b(tau) for the midpoint.
 double curve_weight(const SweepCurve& c, int node, double tau);
 // The curve's value at tau (reference; SweepMotion evaluates it faster).
 Vector6d curve_at(const SweepCurve& c, double tau);
@@ -55,6 +64,7 @@ class SweepMotion {
   // per-keypoint form the solver uses. Returns the translation part (the sensor's offset).
   Eigen::Vector3d apply(double tau, Eigen::Vector3d& p, Eigen::Vector3d* n = nullptr) const;
   double span() const { return t_[1]; }  // time to the next node: the sweep [s]
+  // The derivatives of xi(tau) by the nodes' values (curve_weight).
   double own_weight(double tau) const { return basis(0, tau); }
   double next_weight(double tau) const { return basis(1, tau); }
   double weight(int node, double tau) const { return basis(node, tau); }  // node < nodes
@@ -64,6 +74,7 @@ class SweepMotion {
   double basis(int node, double tau) const;
   std::array<Vector6d, kMaxCurveNodes - 1> c_ = zero_coefficients();  // of tau^1 .. tau^degree
   int nodes_ = 1;
+  int pose_nodes_ = 1;  // the nodes besides the midpoint
   int degree_ = 1;  // c_[degree_ - 1] is the highest used (zero when there is no other node)
   std::array<double, kMaxCurveNodes> t_{};
   std::array<double, kMaxCurveNodes> inv_den_ = ones();  // 1 / prod (t_j - t_k) per node

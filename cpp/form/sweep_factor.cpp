@@ -46,7 +46,7 @@ SidePoint point_point(const SweepSide& side, const Features& f, int i) {
 }
 
 // Time bins per linked sweep for the Hessian (see below).
-constexpr int kBins = 4;
+constexpr int kBins = 8;
 int time_bin(const SweepSide& side, double tau) {
   if (!side.linked()) return 0;
   const int b = static_cast<int>(tau / side.motion.span() * kBins);
@@ -76,7 +76,9 @@ void linearize_sweep_pair(std::span<const Match> planar, std::span<const Match> 
   // so it is accumulated per pair of time bins (of the query's and the map's keypoint) on
   // the 12 columns [J_q, J_m], as factors.cpp does, and spread over the nodes with the
   // weights at the bins' centres, a 12-column product per match instead of 48 (one bin
-  // took 10 LM iterations where four take 3.4, measured on a campus walk).
+  // took 10 LM iterations where four take 3.4, measured on a campus walk). Eight bins: the
+  // midpoint's weight (zero at both ends of the sweep) needs them, four took 10 iterations
+  // with it where eight take 3-4 (README, deskew).
   constexpr int kRows = 96;
   Eigen::Matrix<double, kRows, 12> J;
   Matrix12d H12 = Matrix12d::Zero();

@@ -1,6 +1,7 @@
 // Sec. III-B: the ICP loop on the semi-linearized window and the full solve, with the
 // newest pose's prediction prior and (estimate_scan_velocity) its velocity; the
 // covariances of the solution are in window_covariance.cpp.
+#include <Eigen/Cholesky>
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -22,6 +23,14 @@ bool returns_to(const std::array<Pose, kCycleMemory>& seen, int num_seen, const 
     if (local(seen[static_cast<size_t>(i)], pose).norm() < threshold) return true;
   }
   return false;
+}
+
+// The information of the first n rows and columns with the others marginalized out.
+Eigen::MatrixXd pose_information(const Eigen::MatrixXd& H, int n) {
+  const int m = static_cast<int>(H.rows()) - n;
+  if (m <= 0) return H;
+  const Eigen::LDLT<Eigen::MatrixXd> ldlt(H.bottomRightCorner(m, m));
+  return H.topLeftCorner(n, n) - H.topRightCorner(n, m) * ldlt.solve(H.bottomLeftCorner(m, n));
 }
 }  // namespace
 
@@ -101,6 +110,30 @@ double Estimator::Impl::match_distance(int k, int iteration) const {
   if (k != 1 || iteration + 1 >= config.max_num_rematches) return config.max_dist_matching;
   return config.max_dist_matching * std::max(1.0, kStartMatchFactor * std::pow(0.5, iteration));
 }
+
+// Config::sweep_midpoint_scale: every linked sweep's midpoint offset is solved in the full
+// solve, under its zero-mean prior with sigma the scale times the window's RMS velocity
+// change per sweep (its curve's poses sample the motion once a sweep: what they miss
+// within one grows with how fast the velocity changes). Returns whether any is.
+bool Estimator::Impl::free_midpoints(Window& w) const {
+  if (config.sweep_midpoint_scale <= 0 || w.links.empty() || config.disable_smoothing) return false;
+  const Vector6d var = velocity_change_variance(motion_history(w.poses));
+  // Floors: a millidegree and a tenth of a millimetre (a window at constant velocity).
+  constexpr double kFloorRad = 1.7e-5, kFloorM = 1e-4;
+  Vector6d information;
+  for (int i = 0; i < 6; ++i) {
+    const double sigma = std::max(config.sweep_midpoint_scale * std::sqrt(var[i]), i < 3 ? kFloorRad : kFloorM);
+    information[i] = 1.0 / (sigma * sigma);
+  }
+  int block = w.size();
+  for (SweepLink& l : w.links) {
+    if (l.next < 0 || !l.midpoint) continue;
+    l.midpoint_block = block++;
+    l.midpoint_information = information;
+  }
+  return block > w.size();
+}
+
 
 // Sec. III-B: ICP iterations on the semi-linearized window, then the full solve.
 void Estimator::Impl::optimize(int k) {
@@ -222,6 +255,7 @@ void Estimator::Impl::optimize(int k) {
 
   // Full nonlinear solve with every factor relinearized.
   w.links = std::move(links);
+  const bool midpoints = free_midpoints(w);
   stats.linked_sweeps =
       static_cast<int>(std::count_if(w.links.begin(), w.links.end(), [](const SweepLink& l) { return l.next >= 0; }));
   const auto t0 = Clock::now();
@@ -269,7 +303,7 @@ void Estimator::Impl::optimize(int k) {
   if (!skip) {
     // The old terms' system is reused when their robust weights are the ones of this solve
     // (the ICP loop re-estimates the scale from the newest matches).
-    const bool reuse = old_system_holds && old_terms.robust == robust;
+    const bool reuse = old_system_holds && old_terms.robust == robust && !midpoints;
     DenseSystem start;
     if (reuse) {
       start = linearize(w, added);
@@ -285,6 +319,9 @@ void Estimator::Impl::optimize(int k) {
       lm_first_matches = num_matches;
     }
   }
+  // The covariances are the poses': the midpoints are marginalized out.
+  if (midpoints && config.compute_covariance && !skip) last.H = pose_information(last.H, 6 * w.size());
+  for (SweepLink& l : w.links) l.midpoint_block = -1;
   stats.full_lm_iterations = full.iterations;
   stats.lm_budget_stop = full.stopped || skip;
   store(w);

@@ -41,6 +41,7 @@ const std::vector<Param>& params() {
       {"joint_deskew", &Config::joint_deskew, "deskew fast-moving sweeps inside the smoother, along the curve through the window poses"},
       {"sweep_curve_nodes", &Config::sweep_curve_nodes, "window poses the curve of a sweep deskewed in the smoother passes through (2-6; 4 = cubic)"},
       {"joint_deskew_sweeps", &Config::joint_deskew_sweeps, "the newest this many sweeps are deskewed inside the smoother (0 = every one in the window)"},
+      {"sweep_midpoint_scale", &Config::sweep_midpoint_scale, "linked sweeps' free midpoint: its prior's sigma in RMS velocity changes per sweep (0 = off)"},
       {"scan_velocity_gate_deg", &Config::scan_velocity_gate_deg, "estimate a scan's velocity only when the angular velocity changes by more than this RMS per sweep [deg/s] (0 = always)"},
       {"scan_motion_history", &Config::scan_motion_history, "earlier window poses the estimated sweep's motion curve passes through (0 = constant velocity, 1, 2)"},
       {"min_range", &Config::min_range, "returns closer than this are ignored [m]"},

@@ -2,7 +2,7 @@
 // along the curve through the poses, inside the solver. Checked: the Lagrange curve
 // (hand-computed values), the linearization's gradient against finite differences of the
 // cost (the interpolated Jacobians), and a solve that recovers a moving sweep's start and
-// end poses from its distortion alone.
+// end poses from its distortion alone, and a free midpoint that follows a sweep that bends.
 #include <gtest/gtest.h>
 
 #include <random>
@@ -102,6 +102,39 @@ TEST(SweepMotion, EvaluatesTheCurveAndItsWeights) {
   }
 }
 
+// The midpoint (Config::sweep_midpoint_scale): the curve is the poses' polynomial plus
+// b(tau) times the offset, b zero at the poses' nodes and one half way; the poses' weights
+// are the same as without it.
+TEST(SweepMotion, AMidpointAddsItsOffsetTimesItsWeight) {
+  SweepCurve c;
+  c.nodes = 4;
+  c.t = {0.0, 0.1, -0.1, 0.2};
+  c.xi[1] = twist(0.02, -0.01, 0.08, 1.4, 0.1, 0.05);
+  c.xi[2] = twist(-0.015, 0.012, -0.07, -1.2, -0.12, 0.02);
+  c.xi[3] = twist(0.05, -0.03, 0.15, 2.9, 0.15, 0.0);
+  const Vector6d offset = twist(0.004, -0.003, 0.002, 0.03, -0.02, 0.01);
+  SweepCurve with = c;
+  with.nodes = 5;
+  with.midpoint = true;
+  with.t[4] = 0.05;
+  with.xi[4] = curve_at(c, 0.05) + offset;
+  const SweepMotion a(c), m(with);
+  // b(tau) = tau (tau - 0.1) (tau + 0.1) (tau - 0.2) / (0.05 * -0.05 * 0.15 * -0.15).
+  const auto b = [](double t) { return t * (t - 0.1) * (t + 0.1) * (t - 0.2) / (0.05 * -0.05 * 0.15 * -0.15); };
+  for (double t : {-0.1, 0.0, 0.02, 0.05, 0.08, 0.1, 0.2}) {
+    EXPECT_NEAR(m.weight(4, t), b(t), 1e-12) << t;
+    EXPECT_NEAR(curve_weight(with, 4, t), b(t), 1e-12) << t;
+    EXPECT_LT((m.xi(t) - (a.xi(t) + b(t) * offset)).norm(), 1e-12) << t;
+    EXPECT_LT((curve_at(with, t) - m.xi(t)).norm(), 1e-12) << t;
+    for (int j = 0; j < 4; ++j) {
+      EXPECT_NEAR(m.weight(j, t), a.weight(j, t), 1e-12) << j << " " << t;
+      EXPECT_NEAR(curve_weight(with, j, t), curve_weight(c, j, t), 1e-12) << j << " " << t;
+    }
+  }
+  EXPECT_NEAR(b(0.05), 1.0, 1e-12);
+  EXPECT_FALSE(same_curve(c, with));
+}
+
 // Three walls and a floor; a sweep of them measured from `start` while moving at body
 // velocity `v` (point i at time tau_i), matched one to one against the same points taken
 // from the identity (the map scan).
@@ -110,7 +143,14 @@ struct Scene {
   FeatureTimes times;
   PairFactor factor;
 };
+// The same along any motion from the start (`at_tau`: the sensor's offset at tau).
+template <typename Motion>
+Scene make_scene_along(const Pose& start, const Motion& at_tau, bool with_points);
 Scene make_scene(const Pose& start, const Vector6d& v, bool with_points) {
+  return make_scene_along(start, [&](double tau) { return motion_at(v, tau); }, with_points);
+}
+template <typename Motion>
+Scene make_scene_along(const Pose& start, const Motion& at_tau, bool with_points) {
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> u(-6.0, 6.0), t(0.0, kSweep);
   Scene s;
@@ -125,7 +165,7 @@ Scene make_scene(const Pose& start, const Vector6d& v, bool with_points) {
       default: P = {u(rng), -7.0, 0.5 * u(rng)}; n = {0, 1, 0}; break;
     }
     const double tau = t(rng);
-    const Pose at = start * motion_at(v, tau);
+    const Pose at = start * at_tau(tau);
     s.map.planar_points.push_back(P);
     s.map.planar_normals.push_back(n);
     s.map.planar_index.push_back(i);
@@ -231,8 +271,8 @@ TEST(JointDeskew, GradientOfACubicCurveCoversEveryNode) {
   l.add_node(4, 2 * kSweep);
   l.raw = &s.raw;
   l.times = &s.times;
-  EXPECT_EQ(curve_slots(w, 2), (CurveSlots{2, 3, 1, 4, -1, -1}));
-  EXPECT_EQ(curve_slots(w, 0), (CurveSlots{0, -1, -1, -1, -1, -1}));
+  EXPECT_EQ(curve_slots(w, 2), (CurveSlots{2, 3, 1, 4, -1, -1, -1}));
+  EXPECT_EQ(curve_slots(w, 0), (CurveSlots{0, -1, -1, -1, -1, -1, -1}));
   const Terms terms = gradient_terms(s);
   const DenseSystem sys = linearize(w, terms);
   EXPECT_NEAR(sys.cost, total_cost(w, w.poses, terms), 1e-9 * sys.cost);
@@ -265,6 +305,65 @@ TEST(JointDeskew, SolveRecoversTheSweepsStartAndEnd) {
   const Pose end = start * motion_at(v, kSweep);
   EXPECT_LT(local(w.poses[1], start).norm(), 1e-4) << local(w.poses[1], start).transpose();
   EXPECT_LT(local(w.poses[2], end).norm(), 1e-3) << local(w.poses[2], end).transpose();
+}
+
+// A sweep whose motion bends within it, b(tau) times `bend` off the chord from its start to
+// the next (b = 4 tau (T - tau) / T^2, the midpoint's weight with two poses): a constant
+// velocity curve cannot follow it, the curve with a free midpoint can, and the midpoint's
+// gradient is the cost's.
+TEST(JointDeskew, AFreeMidpointFollowsASweepThatBends) {
+  const Vector6d v = twist(0.2, -0.1, 0.6, 5.0, 0.5, 0.2);
+  const Vector6d bend = twist(0.004, -0.006, 0.003, 0.01, -0.015, 0.02);
+  const auto b = [](double tau) { return 4.0 * tau * (kSweep - tau) / (kSweep * kSweep); };
+  const Pose start = retract(Pose::Identity(), twist(0.01, 0.02, 0.1, 0.4, -0.2, 0.1));
+  const auto along = [&](double tau) { return retract(Pose::Identity(), tau * v + b(tau) * bend); };
+  const Scene s = make_scene_along(start, along, true);
+  const Pose end = start * along(kSweep);
+  Features unused;
+  const auto solved = [&](bool midpoint, Window& w) {
+    w = linked_window(s, {Pose::Identity(), Pose::Identity(), Pose::Identity()}, unused);
+    w.links[1].midpoint = midpoint;
+    if (midpoint) {
+      w.links[1].midpoint_block = 3;
+      w.links[1].midpoint_information = Vector6d::Constant(1e-6);  // next to no prior
+    }
+    Terms terms;
+    terms.factors = {&s.factor};
+    terms.weight = 100.0;
+    terms.point_weight = 10.0;
+    solve(w, terms, {0, 1, 1}, 40);
+    return local(w.poses[1], start).norm() + local(w.poses[2], end).norm();
+  };
+  Window with, without;
+  const double error_with = solved(true, with), error_without = solved(false, without);
+  EXPECT_LT(error_with, 1e-3) << with.links[1].midpoint_offset.transpose();
+  EXPECT_GT(error_without, 5.0 * error_with);
+  EXPECT_LT((with.links[1].midpoint_offset - bend).norm(), 0.05 * bend.norm())
+      << with.links[1].midpoint_offset.transpose();
+  EXPECT_EQ(with.blocks(), 4);
+  EXPECT_EQ(curve_slots(with, 1), (CurveSlots{1, 2, 3, -1, -1, -1, -1}));
+
+  // Off the solution, the midpoint block's gradient against central differences of the cost.
+  with.links[1].midpoint_offset = 0.5 * bend;
+  with.poses[2] = retract(with.poses[2], twist(0.002, -0.001, 0.003, 0.01, 0.02, -0.01));
+  const Terms terms = gradient_terms(s);
+  const DenseSystem sys = linearize(with, terms);
+  ASSERT_EQ(sys.g.size(), 24);
+  EXPECT_NEAR(sys.cost, total_cost(with, with.poses, terms), 1e-9 * sys.cost);
+  Vector6d numeric;
+  const double h = 1e-7;
+  for (int k = 0; k < 6; ++k) {
+    Window plus = with, minus = with;
+    plus.links[1].midpoint_offset[k] += h;
+    minus.links[1].midpoint_offset[k] -= h;
+    numeric[k] = (total_cost(plus, plus.poses, terms) - total_cost(minus, minus.poses, terms)) / (2 * h);
+  }
+  EXPECT_LT((sys.g.tail<6>() - numeric).norm(), 0.05 * numeric.norm()) << sys.g.tail<6>().transpose() << "\n"
+                                                                       << numeric.transpose();
+  // Held (no block), it still bends the curve but is not solved.
+  with.links[1].midpoint_block = -1;
+  EXPECT_EQ(linearize(with, terms).g.size(), 18);
+  EXPECT_EQ(curve_slots(with, 1), (CurveSlots{1, 2, kHeldNode, -1, -1, -1, -1}));
 }
 
 }  // namespace
