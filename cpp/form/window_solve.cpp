@@ -134,7 +134,6 @@ bool Estimator::Impl::free_midpoints(Window& w) const {
   return block > w.size();
 }
 
-
 // Sec. III-B: ICP iterations on the semi-linearized window, then the full solve.
 void Estimator::Impl::optimize(int k) {
   const int kslot = static_cast<int>(scans.size()) - 1;
