@@ -141,23 +141,23 @@ int Window::slot(int scan_id) const {
 }
 
 namespace {
-// The midpoints' zero-mean priors: 0.5 m^T diag(I) m each.
-void add_midpoint_priors(const Window& w, DenseSystem& sys) {
-  for (const SweepLink& l : w.links) {
-    if (l.next < 0 || l.midpoint_block < 0) continue;
-    const int b = 6 * l.midpoint_block;
-    sys.H.block<6, 6>(b, b).diagonal() += l.midpoint_information;
-    sys.g.segment<6>(b) += l.midpoint_information.cwiseProduct(l.midpoint_offset);
-    sys.cost += 0.5 * l.midpoint_offset.dot(l.midpoint_information.cwiseProduct(l.midpoint_offset));
-  }
-}
+// The midpoints' zero-mean priors, 0.5 m^T diag(I) m each (on the midpoints being solved).
+bool solved_midpoint(const SweepLink& l) { return l.next >= 0 && l.midpoint_block >= 0; }
 double midpoint_prior_cost(const Window& w) {
   double cost = 0.0;
   for (const SweepLink& l : w.links) {
-    if (l.next >= 0 && l.midpoint_block >= 0)
-      cost += 0.5 * l.midpoint_offset.dot(l.midpoint_information.cwiseProduct(l.midpoint_offset));
+    if (solved_midpoint(l)) cost += 0.5 * l.midpoint_offset.dot(l.midpoint_information.cwiseProduct(l.midpoint_offset));
   }
   return cost;
+}
+void add_midpoint_priors(const Window& w, DenseSystem& sys) {
+  for (const SweepLink& l : w.links) {
+    if (!solved_midpoint(l)) continue;
+    const int b = 6 * l.midpoint_block;
+    sys.H.block<6, 6>(b, b).diagonal() += l.midpoint_information;
+    sys.g.segment<6>(b) += l.midpoint_information.cwiseProduct(l.midpoint_offset);
+  }
+  sys.cost += midpoint_prior_cost(w);
 }
 
 }  // namespace
@@ -275,14 +275,11 @@ SolveReport solve(Window& w, const Terms& terms, const std::vector<char>& variab
     if (variable[static_cast<size_t>(s)] != 0) var_slots.push_back(s);
   }
   const size_t num_poses = var_slots.size();
-  std::vector<size_t> midpoint_link;  // links[] of each midpoint block, in block order
-  for (int b = w.size(); b < w.blocks(); ++b) {
-    for (size_t s = 0; s < w.links.size(); ++s) {
-      if (w.links[s].midpoint_block == b) {
-        var_slots.push_back(b);
-        midpoint_link.push_back(s);
-      }
-    }
+  std::vector<size_t> midpoint_link;  // links[] of each midpoint being solved, as in var_slots
+  for (size_t s = 0; s < w.links.size(); ++s) {
+    if (!solved_midpoint(w.links[s])) continue;
+    var_slots.push_back(w.links[s].midpoint_block);
+    midpoint_link.push_back(s);
   }
   std::vector<Vector6d> midpoints(midpoint_link.size());
   for (size_t i = 0; i < midpoint_link.size(); ++i) midpoints[i] = w.links[midpoint_link[i]].midpoint_offset;

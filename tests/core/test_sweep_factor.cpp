@@ -84,13 +84,19 @@ TEST(SweepCurve, FiveAndSixNodesFollowTheirPolynomialExactly) {
   }
 }
 
-TEST(SweepMotion, EvaluatesTheCurveAndItsWeights) {
+// A cubic through the previous, own, next and after-next sweep starts.
+SweepCurve cubic_curve() {
   SweepCurve c;
   c.nodes = 4;
   c.t = {0.0, 0.1, -0.1, 0.2};
   c.xi[1] = twist(0.02, -0.01, 0.08, 1.4, 0.1, 0.05);
   c.xi[2] = twist(-0.015, 0.012, -0.07, -1.2, -0.12, 0.02);
   c.xi[3] = twist(0.05, -0.03, 0.15, 2.9, 0.15, 0.0);
+  return c;
+}
+
+TEST(SweepMotion, EvaluatesTheCurveAndItsWeights) {
+  const SweepCurve c = cubic_curve();
   const SweepMotion m(c);
   for (double t : {0.0, 0.02, 0.05, 0.09}) {
     EXPECT_LT((m.xi(t) - curve_at(c, t)).norm(), 1e-12) << t;
@@ -106,12 +112,7 @@ TEST(SweepMotion, EvaluatesTheCurveAndItsWeights) {
 // b(tau) times the offset, b zero at the poses' nodes and one half way; the poses' weights
 // are the same as without it.
 TEST(SweepMotion, AMidpointAddsItsOffsetTimesItsWeight) {
-  SweepCurve c;
-  c.nodes = 4;
-  c.t = {0.0, 0.1, -0.1, 0.2};
-  c.xi[1] = twist(0.02, -0.01, 0.08, 1.4, 0.1, 0.05);
-  c.xi[2] = twist(-0.015, 0.012, -0.07, -1.2, -0.12, 0.02);
-  c.xi[3] = twist(0.05, -0.03, 0.15, 2.9, 0.15, 0.0);
+  const SweepCurve c = cubic_curve();
   const Vector6d offset = twist(0.004, -0.003, 0.002, 0.03, -0.02, 0.01);
   SweepCurve with = c;
   with.nodes = 5;
