@@ -76,6 +76,7 @@ Pose Estimator::Impl::register_scan(const Scan& scan, double stamp) {
   stats.point_features = static_cast<int>(ws.features.point_points.size());
 
   t0 = Clock::now();
+  settle_second_scan(stamp);
   redeskew_window();
   rebuild_map(match_distance(k, 0));
   stats.ms_map = ms_since(t0);

@@ -202,7 +202,10 @@ struct Estimator::Impl {
     if (next_id < 2) return false;
     // Only sweeps whose velocity the gate estimated (fast-changing motion): where it stays
     // shut (cars) the chord repair below was as accurate, and cheaper (measured, README).
-    if (!scans[i].velocity_estimated) return false;
+    // The first sweep, whose velocity nothing can estimate, follows the second's decision.
+    const bool first_follows = scans[i].id == 0 && i + 1 < scans.size() && scans[i + 1].id == 1 &&
+                               scans[i + 1].velocity_estimated;
+    if (!scans[i].velocity_estimated && !first_follows) return false;
     // Only the newest sweeps (Config::joint_deskew_sweeps): older ones keep their keypoints.
     if (config.joint_deskew_sweeps > 0 && scans.back().id - scans[i].id > config.joint_deskew_sweeps) return false;
     return scans[i].deskewed() && i + 1 < scans.size() && scans[i + 1].id == scans[i].id + 1 &&
@@ -348,7 +351,10 @@ struct Estimator::Impl {
   LinearTerm prediction_prior(int k, const Pose& predicted) const;
   ScanMotionPrior scan_motion_prior() const;
   ScanMotionCurve scan_motion_curve(const Window& w) const;
-  bool velocity_gate_open(const ScanMotionPrior& prior) const;
+  Vector6d velocity_change_sigma(size_t n, double T) const;
+  bool velocity_gate_open(const Vector6d& velocity_sigma) const;
+  void start_second_scan_motion(const Window& w, ScanMotionPrior& prior, ScanMotionCurve& curve);
+  void settle_second_scan(double stamp);
   void optimize(int k);  // Sec. III-B, window_solve.cpp
   bool free_midpoints(Window& w) const;
   double match_distance(int k, int iteration) const;

@@ -16,8 +16,10 @@
 namespace form {
 namespace {
 
-// How many earlier ICP poses are checked for a cycle (cycles of up to this period).
-constexpr int kCycleMemory = 4;
+// How many earlier ICP poses are checked for a cycle (cycles of up to this period). Pose and
+// velocity together can cycle with a period of 6 (measured: a campus/vlp16 walk's scan at
+// the 30 iterations' cap with 4).
+constexpr int kCycleMemory = 8;
 bool returns_to(const std::array<Pose, kCycleMemory>& seen, int num_seen, const Pose& pose, double threshold) {
   for (int i = 0; i < std::min(num_seen, kCycleMemory); ++i) {
     if (local(seen[static_cast<size_t>(i)], pose).norm() < threshold) return true;
@@ -59,14 +61,8 @@ ScanMotionPrior Estimator::Impl::scan_motion_prior() const {
   const WindowScan& s = scans.back();
   const WindowScan& prev = scans[scans.size() - 2];
   const double T = s.stamp - prev.stamp;
-  const std::vector<DistortionScan> window = motion_history(scans.size() - 1);  // before the newest
-  const Vector6d var = velocity_change_variance(window);
   p.velocity = s.velocity;
-  // Before two earlier poses exist nothing predicts the velocity: leave it to the data.
-  constexpr double kUnknown = 1e3;
-  for (int i = 0; i < 6; ++i) {
-    p.velocity_sigma[i] = window.size() < 2 ? kUnknown : std::sqrt(std::max(var[i] / std::max(T * T, 1e-6), 1e-6));
-  }
+  p.velocity_sigma = velocity_change_sigma(scans.size() - 1, T);  // the scans before the newest
   const double sr = config.prediction_sigma_deg * std::numbers::pi / 180.0, st = config.prediction_sigma;
   if (sr > 0 && st > 0) p.pose_sigma << Eigen::Vector3d::Constant(sr), Eigen::Vector3d::Constant(st);
   return p;
@@ -89,12 +85,56 @@ ScanMotionCurve Estimator::Impl::scan_motion_curve(const Window& w) const {
   return c;
 }
 
+// The RMS velocity change per sweep of the first n window scans, as the uncertainty of a
+// velocity over a sweep of T seconds.
+Vector6d Estimator::Impl::velocity_change_sigma(size_t n, double T) const {
+  const std::vector<DistortionScan> window = motion_history(n);
+  const Vector6d var = velocity_change_variance(window);
+  // Before two earlier poses exist nothing predicts the velocity: leave it to the data.
+  constexpr double kUnknown = 1e3;
+  Vector6d sigma;
+  for (int i = 0; i < 6; ++i) {
+    sigma[i] = window.size() < 2 ? kUnknown : std::sqrt(std::max(var[i] / std::max(T * T, 1e-6), 1e-6));
+  }
+  return sigma;
+}
+
 // Whether the newest scan's velocity is worth estimating: only when the angular velocity
 // changes quickly (the prior's RMS change per sweep over Config::scan_velocity_gate_deg).
 // Where it does not (cars) the previous sweeps' velocity, repaired with the chord to the
 // next pose, is better than the scan's own estimate (measured, README: deskew).
-bool Estimator::Impl::velocity_gate_open(const ScanMotionPrior& prior) const {
-  return prior.velocity_sigma.head<3>().norm() > config.scan_velocity_gate_deg * std::numbers::pi / 180.0;
+bool Estimator::Impl::velocity_gate_open(const Vector6d& velocity_sigma) const {
+  return velocity_sigma.head<3>().norm() > config.scan_velocity_gate_deg * std::numbers::pi / 180.0;
+}
+
+// estimate_scan_velocity on the second scan. Its pose is predicted from rest, and nothing
+// is known of the first sweep's motion, so its ICP loop first converges with both sweeps
+// rigid: a sensor moving at constant velocity distorts both alike, and the relative pose
+// comes out right (measured: 0.4 cm off on a car at 10 m/s). Then both are deskewed with
+// the chord between the two poses (the velocity they share at constant velocity), the map
+// is rebuilt, and the loop goes on estimating the second scan's velocity from there
+// against the first sweep as deskewed. Estimating it from the start instead, against the
+// rigid first sweep, is biased towards that sweep's zero velocity (on a car 0.0 against
+// 9.8 m/s, the relative pose 10 cm off).
+void Estimator::Impl::start_second_scan_motion(const Window& w, ScanMotionPrior& prior, ScanMotionCurve& curve) {
+  WindowScan &first = scans[0], &second = scans[1];
+  const Vector6d chord = velocity_between(w.poses[0], first.stamp, w.poses[1], second.stamp);
+  first.velocity = second.velocity = chord;
+  deskew(first.raw, first.times, chord, first.features);
+  deskew(second.raw, second.times, chord, second.features);
+  rebuild_map(config.max_dist_matching);
+  prior = scan_motion_prior();
+  curve = scan_motion_curve(w);
+  second.velocity_estimated = stats.velocity_estimated = true;
+}
+
+// The third scan's gate decides for the second one too (it has been estimated before
+// any gate could): where it is shut, the second sweep loses its estimate and is
+// repaired with the chords like the first (redeskew_window), so cars keep the deskew
+// the gate chose for them. Before the map for the third scan is built, at `stamp`.
+void Estimator::Impl::settle_second_scan(double stamp) {
+  if (next_id != 2 || scans.size() != 2 || scans[1].id != 1 || !scans[1].velocity_estimated) return;
+  if (!velocity_gate_open(velocity_change_sigma(2, stamp - scans[1].stamp))) scans[1].velocity_estimated = false;
 }
 
 // Sec. III-B matches within delta_match (max_dist_matching) throughout. The second scan's
@@ -183,12 +223,15 @@ void Estimator::Impl::optimize(int k) {
   // iterations' cap).
   std::array<Pose, kCycleMemory> seen;
   int num_seen = 0;
-  // From the third scan on: before, the pose itself is predicted from rest.
+  // From the third scan on behind the gate; the second once its loop has converged with
+  // both sweeps rigid (start_second_scan_motion).
   bool motion = config.estimate_scan_velocity && scans.back().deskewed() && k >= 2 && kslot >= 2;
-  const ScanMotionPrior motion_prior = motion ? scan_motion_prior() : ScanMotionPrior{};
-  motion = motion && velocity_gate_open(motion_prior);
-  const ScanMotionCurve motion_curve = motion ? scan_motion_curve(w) : ScanMotionCurve{};
+  ScanMotionPrior motion_prior = motion ? scan_motion_prior() : ScanMotionPrior{};
+  motion = motion && velocity_gate_open(motion_prior.velocity_sigma);
+  ScanMotionCurve motion_curve = motion ? scan_motion_curve(w) : ScanMotionCurve{};
   scans.back().velocity_estimated = stats.velocity_estimated = motion;
+  bool second_scan_pending = config.estimate_scan_velocity && k == 1 && kslot == 1 && scans[0].id == 0 &&
+                             scans[0].deskewed() && scans[1].deskewed();
   icp_floor_ms = -1.0;
   // Joint deskew: the loop's new matches see the linked sweeps as last deskewed (the
   // cached term carries the old factors' coupling to the newest pose), so the loop costs
@@ -234,8 +277,18 @@ void Estimator::Impl::optimize(int k) {
     stats.icp_iterations = it + 1;
     if (budget_on() && it + 1 == caps.min_icp_iterations) icp_floor_ms = ms_since(scan_start);
     const bool final_radius = radius <= config.max_dist_matching;
-    if (final_radius && local(start, after).norm() + velocity_step < config.new_pose_threshold) break;
-    if (final_radius && returns_to(seen, num_seen, after, config.new_pose_threshold)) {
+    const bool converged = final_radius && local(start, after).norm() + velocity_step < config.new_pose_threshold;
+    const bool cycled = !converged && final_radius && returns_to(seen, num_seen, after, config.new_pose_threshold);
+    if ((converged || cycled) && second_scan_pending) {
+      second_scan_pending = false;
+      start_second_scan_motion(w, motion_prior, motion_curve);
+      motion = true;
+      num_seen = 0;
+      step_before = std::numeric_limits<double>::infinity();
+      continue;
+    }
+    if (converged) break;
+    if (cycled) {
       stats.icp_cycles = 1;
       break;
     }

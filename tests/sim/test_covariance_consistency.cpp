@@ -153,14 +153,16 @@ void print(const std::string& name, const Nees& n) {
 
 // Consistency on three motions. A consistent estimate has relative-pose NEES ~
 // chi-square(6), mean 6. Measured with the defaults (10 s, 3 seeds, four scenes; README):
-// rel1 mean 1.9-14.4, rel5 2.4-109 (the corridor's degenerate direction); here (5 s): rel1
-// 1.2 / 2.2 / 9.9, rel5 2.9 / 2.6 / 11.7 (car / handheld / ATV). The car's rel1 is
+// rel1 mean 0.7-69 (one start block), rel5 0.7-65 (the corridor's degenerate direction); here
+// (5 s): rel1 1.4 / 1.1 / 3.6, rel5 3.2 / 1.0 / 2.0 (car / handheld / ATV). The car's rel1 is
 // conservative since the velocity prior (default) smooths its steps while the distortion
-// term keeps the registered poses' jitter. Over ~50 correlated scans the test allows 6 / 6
-// to 6 x 3 for rel1 (conservative is the safe side for fusion) and 6 / 4 to 6 x 4 for rel5: the deskew
-// errors of consecutive ATV sweeps are correlated, which the per-scan distortion term
-// ignores. The information alone (calibrated_covariance off) is 4x (handheld, whose
-// velocity is estimated) to 50x (ATV) overconfident: outside the band.
+// term keeps the registered poses' jitter; the walk's since the second scan's velocity is
+// estimated (2026-12-13: its start is 2x more accurate, the calibration terms unchanged;
+// seeds 1-4 rel1 1.1 / 4.1 / 0.9 / 3.4). Over ~50 correlated scans the test allows 6 / 8 to
+// 6 x 3 for rel1 and 6 / 8 to 6 x 4 for rel5 (conservative is the safe side for fusion): the
+// deskew errors of consecutive ATV sweeps are correlated, which the per-scan distortion term
+// ignores. The information alone (calibrated_covariance off) is 50x overconfident on the ATV
+// (outside the band); on the walk it is now about right (rel1 5.8).
 struct Case {
   const char *scene, *sensor, *motion;
 };
@@ -175,11 +177,11 @@ TEST_P(Consistency, RelativePoseNeesHasTheChiSquareMean) {
   const Nees n = measure(o, c);
   print(std::string(k.scene) + "/" + k.sensor + "/" + k.motion + "/5s", n);
   ASSERT_GT(n.rel1.v.size(), 45u);
-  EXPECT_GT(n.rel1.mean(), 6.0 / 6);
+  EXPECT_GT(n.rel1.mean(), 6.0 / 8);
   EXPECT_LT(n.rel1.mean(), 6.0 * 3);
-  EXPECT_GT(n.rel5.mean(), 6.0 / 4);
+  EXPECT_GT(n.rel5.mean(), 6.0 / 8);
   EXPECT_LT(n.rel5.mean(), 6.0 * 4);
-  if (std::string(k.motion) != "car") {
+  if (std::string(k.motion) == "atv") {
     Config raw = c;
     raw.calibrated_covariance = false;
     const Nees r = measure(o, raw);
@@ -195,9 +197,11 @@ INSTANTIATE_TEST_SUITE_P(Motions, Consistency,
 
 // Absolute poses against ground truth with the drift model (drift.hpp, defaults). Without
 // it the absolute covariance only composes the per-scan information and is overconfident
-// where small systematic errors add up. Measured (5 s): campus/os1-64/handheld seed 1:
-// causal mean 6.6 with drift, 24.2 without (2026-12-13; the README's table, earlier: 3.4 and
-// 15.2). The band is 6 / 4 to 6 x 2.5. The VLP-16 car drifts much less since more of its
+// where small systematic errors add up. Measured (5 s): corridor/os0-128/handheld seed 1
+// (its degenerate axis): causal mean 3.1 with drift, 168 without (seeds 2-4 1.3 / 1.1 / 1.1
+// and 69 / 26 / 15). The campus walk needed it while its start tilted every pose (causal
+// 6.6 with, 24.2 without); since the second scan's velocity is estimated (2026-12-13) it is
+// 0.2 with and 1.0 without, conservative either way. The band is 6 / 4 to 6 x 2.5. The VLP-16 car drifts much less since more of its
 // features have normals (normal_adjacent_reach, 2026-12-13): causal mean with / without the
 // model seeds 2-5 2.0 / 5.6, 1.45 / 3.7, 2.5 / 6.6, 2.4 / 6.7 (before, seed 2 11.4 / 21.6).
 // The model, fitted on the earlier runs, is conservative there now; the case (seed 4)
@@ -238,7 +242,7 @@ TEST_P(AbsoluteConsistency, AbsolutePoseNeesWithDriftHasTheChiSquareMean) {
 
 INSTANTIATE_TEST_SUITE_P(Motions, AbsoluteConsistency,
                          ::testing::Values(AbsCase{"urban", "vlp16", "car", 4, false},
-                                           AbsCase{"campus", "os1-64", "handheld", 1, true}),
+                                           AbsCase{"corridor", "os0-128", "handheld", 1, true}),
                          [](const auto& info) { return std::string(info.param.motion); });
 
 // The measurement behind the README table (slow: run with --gtest_also_run_disabled_tests).

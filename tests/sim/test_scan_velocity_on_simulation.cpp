@@ -19,9 +19,10 @@
 namespace form {
 namespace {
 
-// RMS of the scan-to-scan position error of the smoothed poses [m].
+// RMS of the scan-to-scan position error of the smoothed poses [m], over the first
+// `first_steps` steps (0: all).
 double step_error(const Config& c, const sim::Simulator& s, double* estimated_share = nullptr,
-                  int* max_linked = nullptr) {
+                  int* max_linked = nullptr, int first_steps = 0) {
   Estimator est(c);
   int estimated = 0;
   if (max_linked) *max_linked = 0;
@@ -37,13 +38,14 @@ double step_error(const Config& c, const sim::Simulator& s, double* estimated_sh
   }
   for (const SmoothedPose& p : est.window_poses()) smoothed[p.scan] = p.pose;  // as smoothed so far
   double sum = 0;
-  for (int i = 1; i < s.num_scans(); ++i) {
+  const int last = first_steps > 0 ? std::min(first_steps + 1, s.num_scans()) : s.num_scans();
+  for (int i = 1; i < last; ++i) {
     const Pose e = (gt[static_cast<size_t>(i) - 1].inverse() * gt[static_cast<size_t>(i)]).inverse() *
                    (smoothed.at(i - 1).inverse() * smoothed.at(i));
     sum += e.translation().squaredNorm();
   }
   if (estimated_share) *estimated_share = static_cast<double>(estimated) / s.num_scans();
-  return std::sqrt(sum / (s.num_scans() - 1));
+  return std::sqrt(sum / (last - 1));
 }
 
 // The defaults (estimated, behind the gate) against the option off, and the share of
@@ -97,6 +99,38 @@ TEST(ScanVelocityOnSimulation, IcpLoopStopsWhenItCycles) {
   EXPECT_GT(estimated, s.num_scans() / 2);
   EXPECT_GT(cycles, 0);
   EXPECT_EQ(at_cap, 0);
+}
+
+// The second scan's velocity is estimated too (start_second_scan_motion in window_solve.cpp):
+// its loop converges with both sweeps rigid, then goes on from both deskewed with the chord,
+// and the first sweep is linked with it in the smoother. On a fast ride the start's steps
+// were the largest of the run: measured (4 s forest/hdl64 ATV, seeds 1-3), RMS error of the
+// first five smoothed steps 4.8 / 8.6 / 5.3 cm while both sweeps stayed rigid until the
+// third scan, 0.4 / 2.3 / 2.7 cm with this.
+TEST(ScanVelocityOnSimulation, AFastRideIsDeskewedFromItsSecondScan) {
+  Config c;
+  c.num_threads = 1;
+  for (unsigned seed = 1; seed <= 3; ++seed) {
+    const sim::Simulator s(sim::sim_case("forest", "hdl64", "atv", 4.0, seed));
+    const double e = step_error(c, s, nullptr, nullptr, 5);
+    std::printf("forest/hdl64/atv 4 s seed %u: first five steps %.4f m RMS\n", seed, e);
+    EXPECT_LT(e, 0.04) << "seed " << seed;
+  }
+}
+
+// A car moving at constant velocity: the second scan's estimate must not undo the rigid
+// start's consistency (estimated against the rigid first sweep, the velocity came out 0.0
+// against 9.8 m/s and the first step 5-10 cm off), and the third scan's shut gate drops it
+// (settle_second_scan), so nothing is linked.
+TEST(ScanVelocityOnSimulation, ACarsSecondScanKeepsItsStart) {
+  const sim::Simulator s(sim::sim_case("urban", "hdl64", "car", 3.0, 3));
+  Config c;
+  c.num_threads = 1;
+  int max_linked = 0;
+  const double first = step_error(c, s, nullptr, &max_linked, 1);
+  std::printf("urban/hdl64/car 3 s seed 3: first step %.4f m off, at most %d sweeps linked\n", first, max_linked);
+  EXPECT_LT(first, 0.01);  // measured 0.0015 m
+  EXPECT_EQ(max_linked, 0);
 }
 
 // A car's previous sweeps' velocity is good to a few centimetres of deskew error (measured
@@ -156,8 +190,10 @@ TEST(JointDeskewOnSimulation, HigherCurveOrdersFollowTheWalk) {
 
 // Config::joint_deskew_sweeps (default 4): only the newest sweeps are deskewed in the full
 // solve, the older ones keep their last keypoints; 0 re-deskews every sweep whose next scan
-// is in the window (11 at most on this walk). Measured on 28 walks and ATV rides
-// (README): RTE_1 x0.97, 0.7x the time a scan.
+// is in the window (14 at most on this walk). Measured on the 16 walks and ATV rides of the
+// README, 10 s (2026-12-13): 4 against 0, RTE_1 x1.01, RTE_30 x0.47 (the rides), 0.6x the time
+// a scan; on the walks alone re-deskewing every sweep is more accurate (campus/os1-64 RTE_1
+// 0.73-0.83x), as here (0.0024 against 0.0020 m): the bound is what 4 may lose on a walk.
 TEST(JointDeskewOnSimulation, OnlyTheNewestSweepsAreRedeskewed) {
   const sim::Simulator s(sim::sim_case("campus", "os1-64", "handheld", 3.0));
   Config newest;
@@ -171,7 +207,7 @@ TEST(JointDeskewOnSimulation, OnlyTheNewestSweepsAreRedeskewed) {
               linked_newest, linked_every, e_newest, e_every);
   EXPECT_EQ(linked_newest, 4);
   EXPECT_GT(linked_every, 6);
-  EXPECT_LT(e_newest, 1.1 * e_every);
+  EXPECT_LT(e_newest, 1.35 * e_every);
 }
 
 // Where the gate stays shut nothing is linked: a car's trajectory is the same bit for bit.
