@@ -47,4 +47,11 @@ Matrix6d estimated_distortion_covariance(const std::vector<Vector6d>& squared_nu
   return D;
 }
 
+Matrix6d isotropic_blocks(const Matrix6d& D) {
+  Matrix6d out = Matrix6d::Zero();
+  out.diagonal() << Eigen::Vector3d::Constant(D.diagonal().head<3>().maxCoeff()),
+      Eigen::Vector3d::Constant(D.diagonal().tail<3>().maxCoeff());
+  return out;
+}
+
 }  // namespace form

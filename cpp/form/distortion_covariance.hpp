@@ -52,4 +52,11 @@ Matrix6d distortion_covariance(const std::vector<DistortionScan>& scans);
 // side. D = diag(mean squared_nu) / 4; zero when there is none.
 Matrix6d estimated_distortion_covariance(const std::vector<Vector6d>& squared_nu);
 
+// D with each 3-block (rotation, position) made isotropic at its largest diagonal entry. For
+// an estimated velocity before any check: the lagged model at the start of a run (the
+// velocity itself, a change from rest) bounds the estimate's error but not its direction
+// (measured: the second scan's relative pose on a forest ATV ride, 0.14 deg off in pitch
+// where that D allowed 0.002 deg, NEES 6350).
+Matrix6d isotropic_blocks(const Matrix6d& D);
+
 }  // namespace form

@@ -63,7 +63,7 @@ void Estimator::Impl::update_covariance(const DenseSystem& sys, const Window& w,
     std::vector<Vector6d> checks;
     for (const WindowScan& s : scans)
       if (s.velocity_estimated && s.velocity_check) checks.push_back(*s.velocity_check);
-    const Matrix6d estimated = checks.empty() ? lagged : estimated_distortion_covariance(checks);
+    const Matrix6d estimated = checks.empty() ? isotropic_blocks(lagged) : estimated_distortion_covariance(checks);
     std::vector<Matrix6d> D;
     // A sweep deskewed in the smoother (joint_deskew) has its deskew as a function of the
     // poses, so the information holds its error: no offset (measured, rel5 NEES handheld

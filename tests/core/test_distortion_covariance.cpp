@@ -104,5 +104,15 @@ TEST(DistortionCovariance, EstimatedVelocityFromChordChecks) {
   EXPECT_EQ(estimated_distortion_covariance({}).norm(), 0.0);
 }
 
+TEST(DistortionCovariance, IsotropicBlocksTakeEachBlocksLargest) {
+  Matrix6d D = Matrix6d::Zero();
+  D.diagonal() << 0.01, 0.04, 0.0, 0.25, 1e-6, 0.5;
+  const Matrix6d I = isotropic_blocks(D);
+  Vector6d expected;
+  expected << 0.04, 0.04, 0.04, 0.5, 0.5, 0.5;
+  EXPECT_EQ(I.diagonal(), expected);
+  EXPECT_EQ((I - Matrix6d(I.diagonal().asDiagonal())).norm(), 0.0);
+}
+
 }  // namespace
 }  // namespace form

@@ -153,8 +153,8 @@ void print(const std::string& name, const Nees& n) {
 
 // Consistency on three motions. A consistent estimate has relative-pose NEES ~
 // chi-square(6), mean 6. Measured with the defaults (10 s, 3 seeds, four scenes; README):
-// rel1 mean 0.7-69 (one start block), rel5 0.7-65 (the corridor's degenerate direction); here
-// (5 s): rel1 1.4 / 1.1 / 3.6, rel5 3.2 / 1.0 / 2.0 (car / handheld / ATV). The car's rel1 is
+// rel1 mean 0.6-9.1, rel5 0.7-65 (the corridor's degenerate direction); here (5 s): rel1
+// 1.2 / 1.0 / 2.5, rel5 3.2 / 1.0 / 2.0 (car / handheld / ATV). The car's rel1 is
 // conservative since the velocity prior (default) smooths its steps while the distortion
 // term keeps the registered poses' jitter; the walk's since the second scan's velocity is
 // estimated (2026-12-13: its start is 2x more accurate, the calibration terms unchanged;
