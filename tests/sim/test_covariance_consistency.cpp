@@ -201,9 +201,9 @@ INSTANTIATE_TEST_SUITE_P(Motions, Consistency,
 // (its degenerate axis): causal mean 3.1 with drift, 168 without (seeds 2-4 1.3 / 1.1 / 1.1
 // and 69 / 26 / 15). The campus walk needed it while its start tilted every pose (causal
 // 6.6 with, 24.2 without); since the second scan's velocity is estimated (2026-12-13) it is
-// 0.2 with and 1.0 without, conservative either way. The band is 6 / 4 to 6 x 2.5. The VLP-16 car drifts much less since more of its
-// features have normals (normal_adjacent_reach, 2026-12-13): causal mean with / without the
-// model seeds 2-5 2.0 / 5.6, 1.45 / 3.7, 2.5 / 6.6, 2.4 / 6.7 (before, seed 2 11.4 / 21.6).
+// 0.2 with and 1.0 without, conservative either way. The band is 6 / 4 to 6 x 2.5. The
+// VLP-16 car drifts much less since more of its features have normals
+// (normal_adjacent_reach, 2026-12-13): causal mean with / without the model seeds 2-5 2.0 / 5.6, 1.45 / 3.7, 2.5 / 6.6, 2.4 / 6.7 (before, seed 2 11.4 / 21.6).
 // The model, fitted on the earlier runs, is conservative there now; the case (seed 4)
 // asserts it stays in the band and lowers the NEES at least 1.5x, not that it is needed.
 struct AbsCase {
