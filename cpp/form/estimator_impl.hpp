@@ -200,16 +200,16 @@ struct Estimator::Impl {
     // Not before the newest pose is predicted with a velocity (from the third scan): a sweep
     // tied to a pose predicted from rest pulls it off (measured: 0.17-0.9 m on a car's first steps).
     if (next_id < 2) return false;
+    const bool has_next =
+        i + 1 < scans.size() && scans[i + 1].id == scans[i].id + 1 && scans[i + 1].stamp > scans[i].stamp;
+    if (!has_next || !scans[i].deskewed()) return false;
     // Only sweeps whose velocity the gate estimated (fast-changing motion): where it stays
     // shut (cars) the chord repair below was as accurate, and cheaper (measured, README).
     // The first sweep, whose velocity nothing can estimate, follows the second's decision.
-    const bool first_follows = scans[i].id == 0 && i + 1 < scans.size() && scans[i + 1].id == 1 &&
-                               scans[i + 1].velocity_estimated;
+    const bool first_follows = scans[i].id == 0 && scans[i + 1].velocity_estimated;
     if (!scans[i].velocity_estimated && !first_follows) return false;
     // Only the newest sweeps (Config::joint_deskew_sweeps): older ones keep their keypoints.
-    if (config.joint_deskew_sweeps > 0 && scans.back().id - scans[i].id > config.joint_deskew_sweeps) return false;
-    return scans[i].deskewed() && i + 1 < scans.size() && scans[i + 1].id == scans[i].id + 1 &&
-           scans[i + 1].stamp > scans[i].stamp;
+    return config.joint_deskew_sweeps <= 0 || scans.back().id - scans[i].id <= config.joint_deskew_sweeps;
   }
   // The solved poses; linked sweeps keep the keypoints deskewed at them (matching and the
   // map use those, and a sweep whose next scan leaves the window keeps the last ones).
