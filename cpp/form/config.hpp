@@ -50,9 +50,9 @@ struct Config {
   double scan_velocity_gate_deg = 4.0;
   // ... with the motion within that sweep the curve through this many earlier window poses
   // (0-2), its start and the next start: 0 = constant velocity, 1 quadratic, 2 cubic
-  // (scan_motion.hpp). Measured on 12 simulated walks and ATV rides: causal RTE_1 x0.87
-  // with 1 (x0.85 with 2), smoothed x0.98 (x0.99); cars unchanged (README, deskew).
-  int scan_motion_history = 1;
+  // (scan_motion.hpp). Measured on 41 simulated walks and ATV rides, 2 against 1: smoothed
+  // RTE_1 x0.95, RTE_30 x0.77, causal RTE_1 x0.90; cars unchanged (README, deskew).
+  int scan_motion_history = 2;
   // ... and deskew those scans inside the smoother once the next scan is in the window:
   // along the curve through the window poses around the sweep (sweep_curve_nodes), so their
   // keypoints move with the poses being solved (sweep_curve.hpp, sweep_factor.hpp).
