@@ -42,6 +42,7 @@ sim::SimOptions sim_options(const DatasetSpec& spec) {
   o.outlier_rate = spec.outlier_rate;
   o.clockwise = spec.clockwise;
   o.start_azimuth_deg = spec.start_azimuth_deg;
+  o.rate_hz = spec.rate_hz;
   return o;
 }
 
@@ -58,6 +59,7 @@ class SimFeed : public Feed {
     if (spec.clockwise || spec.start_azimuth_deg != 0.0)
       description_ += fmt::format(", {} from {} deg", spec.clockwise ? "clockwise" : "counter-clockwise",
                                   spec.start_azimuth_deg);
+    if (spec.rate_hz != 10.0) description_ += fmt::format(", {} Hz", spec.rate_hz);
   }
   std::optional<BenchScan> next() override {
     if (next_ >= n_) return std::nullopt;
@@ -182,9 +184,13 @@ void apply_option(DatasetSpec& d, const std::string& dataset, const std::string&
     d.seed = number_option<std::uint64_t>(dataset, option, value);
   } else if (key == "cols" && eq != std::string::npos) {
     d.cols = number_option<int>(dataset, option, value);
+  } else if (key == "hz" && eq != std::string::npos) {
+    d.rate_hz = number_option<double>(dataset, option, value);
+    if (!(d.rate_hz > 0.0 && d.rate_hz <= 100.0))
+      throw form::Error("dataset '" + dataset + "': hz must be in (0, 100], got '" + value + "'");
   } else {
     throw form::Error("dataset '" + dataset + "': unknown option '" + option +
-                      "' (options: <seconds>s, nodistortion, cw, start=DEG, objects=N, outliers=P, seed=N, cols=N)");
+                      "' (options: <seconds>s, nodistortion, cw, start=DEG, objects=N, outliers=P, seed=N, cols=N, hz=N)");
   }
 }
 

@@ -33,6 +33,7 @@ struct DatasetSpec {
   double outlier_rate = -1.0; // < 0 = the sensor's default
   bool clockwise = false;     // head rotation seen from above
   double start_azimuth_deg = 0.0;
+  double rate_hz = 10.0;       // sweeps per second
   std::string path;
 };
 
@@ -42,7 +43,7 @@ std::vector<DatasetSpec> known_datasets();
 // simulated spec "sim:SCENE/SENSOR/MOTION[:OPTION]..." (10 s by default) and a known simulated
 // name with options ("sim-hdl64:nodistortion"). Options: "15s" (duration), "nodistortion",
 // "cw" (clockwise head), "start=DEG" (first column's azimuth), "objects=N", "outliers=P",
-// "seed=N", "cols=N"; a real dataset takes only "cols=N" ("kitti:cols=2048"). Throws form::Error
+// "seed=N", "cols=N", "hz=N" (sweeps per second; 5 Hz doubles each sweep's motion); a real dataset takes only "cols=N" ("kitti:cols=2048"). Throws form::Error
 // on an unknown name or option.
 std::vector<DatasetSpec> parse_datasets(const std::string& list);
 // One entry of that list.

@@ -323,7 +323,7 @@ int main(int argc, char** argv) {
   for (const fb::DatasetSpec& d : fb::known_datasets()) known += (known.empty() ? "" : ", ") + d.name;
   app.add_option("--datasets", o.datasets,
                  "Comma-separated datasets, or all (" + known +
-                     "), or simulated specs sim:SCENE/SENSOR/MOTION[:15s][:nodistortion][:cw][:start=DEG][:objects=N][:outliers=P]"
+                     "), or simulated specs sim:SCENE/SENSOR/MOTION[:15s][:nodistortion][:cw][:start=DEG][:objects=N][:outliers=P][:hz=N]"
                      "[:seed=N][:cols=N] (10 s by default; the known sim-* names take the same options)")
       ->capture_default_str();
   app.add_option("--threads", o.threads, "Comma-separated thread counts")->capture_default_str();

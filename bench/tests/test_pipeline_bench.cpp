@@ -44,6 +44,8 @@ TEST(PipelineBenchDatasets, SimulatedSpecWithOptions) {
   EXPECT_EQ(plain.moving_objects, 0);
   EXPECT_LT(plain.outlier_rate, 0.0);
   EXPECT_EQ(plain.seed, 1u);
+  EXPECT_DOUBLE_EQ(plain.rate_hz, 10.0);
+  EXPECT_DOUBLE_EQ(fb::parse_dataset("sim:urban/vlp16/car:hz=5").rate_hz, 5.0);
 }
 
 TEST(PipelineBenchDatasets, KnownNamesStillWorkAndTakeOptions) {
@@ -71,6 +73,7 @@ TEST(PipelineBenchDatasets, BadSpecsNameTheProblem) {
   EXPECT_NE(message("sim:urban/vlp16/car:fast").find("unknown option 'fast'"), std::string::npos);
   EXPECT_NE(message("sim:urban/vlp16/car:objects=x").find("needs a number"), std::string::npos);
   EXPECT_NE(message("sim:urban/vlp16/car:seed=-1").find("needs a number"), std::string::npos);
+  EXPECT_NE(message("sim:urban/vlp16/car:hz=0").find("hz must be in (0, 100]"), std::string::npos);
   EXPECT_NE(message("kitti:seed=2").find("real data take only cols=N"), std::string::npos);
   EXPECT_NE(message("sim-nothing").find("unknown dataset"), std::string::npos);
 }
