@@ -78,7 +78,7 @@ Pose Estimator::Impl::register_scan(const Scan& scan, double stamp) {
   t0 = Clock::now();
   settle_second_scan(stamp);
   redeskew_window();
-  rebuild_map(match_distance(k, 0));
+  rebuild_map(match_distance(k, 0, 0.0, 0.0));
   stats.ms_map = ms_since(t0);
   scans.push_back(std::move(ws));
   deskew_newest();

@@ -357,7 +357,7 @@ struct Estimator::Impl {
   void settle_second_scan(double stamp);
   void optimize(int k);  // Sec. III-B, window_solve.cpp
   bool free_midpoints(Window& w) const;
-  double match_distance(int k, int iteration) const;
+  double match_distance(int k, int iteration, double radius_before, double step_before) const;
   void update_covariance(const DenseSystem& sys, const Window& w, const std::vector<char>& variable,
                          const std::vector<const LinearTerm*>& priors);
 

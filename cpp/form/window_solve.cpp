@@ -142,13 +142,18 @@ void Estimator::Impl::settle_second_scan(double stamp) {
 // from that guess (10 m/s at 10 Hz): matching only within delta_match, its ICP settled on a
 // wrong alignment (measured: urban / pandarxt32 car without distortion, scan 1 at -0.52 m
 // for +1.06 m, RTE_1 of the run 0.159 m against 0.003 with a 1.2 m radius). So that scan's
-// loop starts at kStartMatchFactor x delta_match (3.2 m by default: 32 m/s at 10 Hz) and
-// halves the distance each iteration down to delta_match; it only stops once there, and the
-// last iteration the loop may run is at delta_match whatever the schedule.
-double Estimator::Impl::match_distance(int k, int iteration) const {
-  constexpr double kStartMatchFactor = 4.0;
-  if (k != 1 || iteration + 1 >= config.max_num_rematches) return config.max_dist_matching;
-  return config.max_dist_matching * std::max(1.0, kStartMatchFactor * std::pow(0.5, iteration));
+// loop starts at kStartMatchFactor x delta_match (3.2 m by default: 32 m/s at 10 Hz, 16 m/s
+// at 5 Hz) and halves the distance once the pose has settled at the current one (its step
+// under kLevelSettled x the radius), down to delta_match; it only stops once there, and the
+// last iteration the loop may run is at delta_match whatever the schedule. Halving every
+// iteration instead left a 5 Hz car (2 m a sweep) 1.2 m off: urban/hdl64 without distortion,
+// RTE_1 0.172 m against 0.002. `radius_before` and `step_before` are the last iteration's.
+double Estimator::Impl::match_distance(int k, int iteration, double radius_before, double step_before) const {
+  constexpr double kStartMatchFactor = 4.0, kLevelSettled = 0.05;
+  const double d = config.max_dist_matching;
+  if (k != 1 || iteration + 1 >= config.max_num_rematches) return d;
+  if (iteration == 0) return kStartMatchFactor * d;
+  return step_before < kLevelSettled * radius_before ? std::max(d, 0.5 * radius_before) : radius_before;
 }
 
 // Config::sweep_midpoint_scale: every linked sweep's midpoint offset is solved in the full
@@ -232,6 +237,9 @@ void Estimator::Impl::optimize(int k) {
   scans.back().velocity_estimated = stats.velocity_estimated = motion;
   bool second_scan_pending = config.estimate_scan_velocity && k == 1 && kslot == 1 && scans[0].id == 0 &&
                              scans[0].deskewed() && scans[1].deskewed();
+  // The second scan's loop may run twice as long: it starts from rest, once a run (a 5 Hz
+  // forest ATV's reached 30 iterations).
+  const int max_iterations = k == 1 ? 2 * config.max_num_rematches : config.max_num_rematches;
   icp_floor_ms = -1.0;
   // Joint deskew: the loop's new matches see the linked sweeps as last deskewed (the
   // cached term carries the old factors' coupling to the newest pose), so the loop costs
@@ -241,11 +249,11 @@ void Estimator::Impl::optimize(int k) {
   // The last iteration's pose step, infinite after a change of the matching radius (a
   // wider radius moves the pose further: steps compare at one radius).
   double step_before = std::numeric_limits<double>::infinity();
-  double radius_before = 0.0;
-  for (int it = 0; it < config.max_num_rematches; ++it) {
+  double radius_before = 0.0, last_step = 0.0;
+  for (int it = 0; it < max_iterations; ++it) {
     auto t0 = Clock::now();
     const auto t_iteration = t0;
-    const double radius = match_distance(k, it);
+    const double radius = match_distance(k, it, radius_before, last_step);
     if (radius != radius_before) step_before = std::numeric_limits<double>::infinity();
     radius_before = radius;
     match_scan(scans.back().features, w.poses[static_cast<size_t>(kslot)], k, planar_map, point_map, radius,
@@ -295,7 +303,8 @@ void Estimator::Impl::optimize(int k) {
     seen[static_cast<size_t>(num_seen % kCycleMemory)] = start;
     ++num_seen;
     const double step = local(before, after).norm();
-    if (it + 1 < config.max_num_rematches && icp_out_of_time(it + 1, ms_since(t_iteration), step, step_before)) {
+    last_step = step;
+    if (it + 1 < max_iterations && icp_out_of_time(it + 1, ms_since(t_iteration), step, step_before)) {
       stats.icp_budget_stop = true;
       break;
     }

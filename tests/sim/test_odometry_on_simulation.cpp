@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdio>
 
 #include "form/estimator.hpp"
 #include "form_eval/report.hpp"
@@ -94,6 +95,28 @@ TEST(OdometryOnSimulation, StartAtSpeedFindsTheFirstStep) {
   const Pose truth = first.pose.inverse() * second.pose;
   ASSERT_GT(truth.translation().norm(), 0.9);  // the premise: a metre in one sweep
   EXPECT_LT(((p0.inverse() * p1).translation() - truth.translation()).norm(), 0.05);
+}
+
+// The same at 5 Hz: two metres a sweep. Halving the matching distance every iteration
+// (3.2, 1.6, 0.8 m) left the step 1.2 m short; halving it once the pose has settled at each
+// distance finds it (measured 0.6 cm off, urban/hdl64 car seed 1, without distortion).
+TEST(OdometryOnSimulation, StartAtSpeedFindsTheFirstStepAtFiveHertz) {
+  sim::SimOptions o;
+  o.duration = 10.0;
+  o.rate_hz = 5.0;
+  o.distortion = false;
+  const sim::Simulator s(o);
+  Config c;
+  c.num_threads = 1;
+  Estimator est(c);
+  const sim::SimScan first = s.scan(0), second = s.scan(1);
+  const Pose p0 = est.register_scan(first.scan, first.stamp);
+  const Pose p1 = est.register_scan(second.scan, second.stamp);
+  const Pose truth = first.pose.inverse() * second.pose;
+  ASSERT_GT(truth.translation().norm(), 1.8);  // the premise: two metres in one sweep
+  const double off = ((p0.inverse() * p1).translation() - truth.translation()).norm();
+  std::printf("5 Hz car: first step %.2f m, %.4f m off\n", truth.translation().norm(), off);
+  EXPECT_LT(off, 0.05);
 }
 
 }  // namespace
