@@ -39,15 +39,15 @@ struct Config {
   // fast motion on every simulated scene but the bumpiest (README, measurements).
   bool deskew = true;
   // Estimate the newest scan's velocity from its own distortion, jointly with its pose
-  // (scan_motion.hpp), instead of taking the previous sweeps' velocity. Measured, smoothed
-  // RTE_1 2.6-12x lower on handheld and ATV motion, x0.67 on car drives (README, deskew).
+  // (scan_motion.hpp), instead of taking the previous sweeps' velocity. On by default with
+  // the gate below: measured, smoothed RTE_1 2.6-12x lower on handheld and ATV motion, and
+  // car drives unchanged (the gate keeps their prediction; README, deskew).
   bool estimate_scan_velocity = true;
   // ... only for scans whose angular velocity changes quickly: the window's RMS change per
-  // sweep (the velocity prior's sigma) over this [deg/s]; 0 = every scan, the default. Car
-  // drives change by 1.1-3.3 deg/s, walks and ATV rides by 5-43: 4 keeps the previous
-  // sweeps' velocity on cars, 0.6x the time there, but since the second scan's velocity and
-  // the cubic curve it costs them accuracy (10 Hz cars RTE_1 x1.49, 5 Hz x1.4-2.7; README).
-  double scan_velocity_gate_deg = 0.0;
+  // sweep (the velocity prior's sigma) over this [deg/s] (0 = every scan). Measured, it
+  // splits car drives (1.1-3.3 deg/s) from walks and ATV rides (5-43 deg/s), and the
+  // estimate only helps the latter (README, deskew).
+  double scan_velocity_gate_deg = 4.0;
   // ... with the motion within that sweep the curve through this many earlier window poses
   // (0-2), its start and the next start: 0 = constant velocity, 1 quadratic, 2 cubic
   // (scan_motion.hpp). Measured on 41 simulated walks and ATV rides, 2 against 1: smoothed

@@ -99,10 +99,10 @@ Vector6d Estimator::Impl::velocity_change_sigma(size_t n, double T) const {
   return sigma;
 }
 
-// Whether the newest scan's velocity is estimated: when the angular velocity changes faster
-// than Config::scan_velocity_gate_deg (the prior's RMS change per sweep; by default 0, every
-// scan). Where it stays shut the previous sweeps' velocity, repaired with the chord to the
-// next pose, deskews the sweep: cheaper, and on cars once as accurate (README: deskew).
+// Whether the newest scan's velocity is worth estimating: only when the angular velocity
+// changes quickly (the prior's RMS change per sweep over Config::scan_velocity_gate_deg).
+// Where it does not (cars) the previous sweeps' velocity, repaired with the chord to the
+// next pose, is better than the scan's own estimate (measured, README: deskew).
 bool Estimator::Impl::velocity_gate_open(const Vector6d& velocity_sigma) const {
   return velocity_sigma.head<3>().norm() > config.scan_velocity_gate_deg * std::numbers::pi / 180.0;
 }

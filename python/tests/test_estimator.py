@@ -24,9 +24,8 @@ def test_register_tracks_the_ground_truth(sim, sim_scans, one_thread):
     assert st.icp_cycles in (0, 1) and st.to_dict()["full_lm_iterations"] == st.full_lm_iterations
     assert 0.0 <= st.ms_normals <= st.ms_extract and st.to_dict()["ms_normals"] == st.ms_normals
     assert st.feature_fraction == 1.0 and not st.late and not st.icp_budget_stop and not st.lm_budget_stop  # no budget
-    # Every scan's velocity is estimated by default (scan_velocity_gate_deg 0), a car's too, and
-    # the sweeps behind the newest are deskewed inside the smoother.
-    assert st.velocity_estimated and st.linked_sweeps >= 1 and st.to_dict()["linked_sweeps"] == st.linked_sweeps
+    # A car: the velocity gate stays shut, so no sweep is deskewed inside the smoother.
+    assert st.linked_sweeps == 0 and st.to_dict()["linked_sweeps"] == 0 and not st.velocity_estimated
     assert np.allclose(est.current_pose, poses[-1])
 
 

@@ -90,16 +90,7 @@ TEST(HardScenes, SuddenFastRotation) {
   const RunErrors e = run_and_compare(scans, 10.0, truth);
   report("180 deg/s spin", e);
   EXPECT_LT(e.max_translation, 1.0);
-  // Measured 16.1 deg at the spin (distortion of 18 deg a sweep) with every scan's velocity
-  // estimated (the default): the step from a drive to 180 deg/s lies far outside the
-  // velocity's prior. With the previous sweeps' velocity behind a 4 deg/s gate, 7.1 deg.
-  EXPECT_LT(e.max_rotation_deg, 20.0);
-  form::Config gated;
-  gated.scan_velocity_gate_deg = 4.0;
-  const RunErrors g = run_and_compare(scans, 10.0, truth, gated);
-  report("180 deg/s spin, gate 4 deg/s", g);
-  EXPECT_LT(g.max_translation, 1.0);
-  EXPECT_LT(g.max_rotation_deg, 10.0);
+  EXPECT_LT(e.max_rotation_deg, 10.0);  // measured 7.7 deg at the spin (distortion of 18 deg a sweep)
 }
 
 TEST(HardScenes, EmptyScansInTheMiddleAreRejectedAndTheRunGoesOn) {

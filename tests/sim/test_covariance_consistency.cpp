@@ -223,10 +223,7 @@ TEST_P(AbsoluteConsistency, AbsolutePoseNeesWithDriftHasTheChiSquareMean) {
   const Nees n = measure(o, c);
   print(name, n);
   ASSERT_GT(n.causal.v.size(), 45u);
-  // Conservative by up to 6x: the car's poses since every scan's velocity is estimated
-  // (scan_velocity_gate_deg 0) are more accurate than the drift terms were fitted to
-  // (urban/vlp16 seed 4: causal 1.19, README).
-  EXPECT_GT(n.causal.mean(), 6.0 / 6);
+  EXPECT_GT(n.causal.mean(), 6.0 / 4);
   EXPECT_LT(n.causal.mean(), 6.0 * 2.5);
   EXPECT_GT(n.smoothed.mean(), 6.0 / 4 / 2);  // smoothed poses are more accurate, same drift
   EXPECT_LT(n.smoothed.mean(), 6.0 * 2.5);

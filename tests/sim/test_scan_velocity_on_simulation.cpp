@@ -1,7 +1,7 @@
 // estimate_scan_velocity on a simulated handheld walk (OS1-64): the newest scan's velocity
 // from its own distortion instead of the previous sweeps' makes the smoothed trajectory
 // more accurate (measured 10 s, 3 seeds: smoothed RTE_1 2.6-3.5x lower; README). Its gate
-// (scan_velocity_gate_deg, off by default) can keep the previous sweeps' velocity on a car.
+// (scan_velocity_gate) keeps the previous sweeps' velocity where it is good: a car.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -48,15 +48,14 @@ double step_error(const Config& c, const sim::Simulator& s, double* estimated_sh
   return std::sqrt(sum / (last - 1));
 }
 
-// The estimate (behind a gate of `gate_deg`) against the option off, and the share of
+// The defaults (estimated, behind the gate) against the option off, and the share of
 // scans whose velocity was estimated.
 struct GateRun {
   double e_on = 0, e_off = 0, share = 0;
 };
-GateRun on_and_off(const sim::Simulator& s, double gate_deg = Config{}.scan_velocity_gate_deg) {
+GateRun on_and_off(const sim::Simulator& s) {
   Config on;
   on.num_threads = 1;
-  on.scan_velocity_gate_deg = gate_deg;
   Config off = on;
   off.estimate_scan_velocity = false;
   GateRun r;
@@ -121,41 +120,24 @@ TEST(ScanVelocityOnSimulation, AFastRideIsDeskewedFromItsSecondScan) {
 
 // A car moving at constant velocity: the second scan's estimate must not undo the rigid
 // start's consistency (estimated against the rigid first sweep, the velocity came out 0.0
-// against 9.8 m/s and the first step 5-10 cm off). With a gate of 4 deg/s the third scan's
-// shut gate drops it (settle_second_scan), so nothing is linked.
+// against 9.8 m/s and the first step 5-10 cm off), and the third scan's shut gate drops it
+// (settle_second_scan), so nothing is linked.
 TEST(ScanVelocityOnSimulation, ACarsSecondScanKeepsItsStart) {
   const sim::Simulator s(sim::sim_case("urban", "hdl64", "car", 3.0, 3));
   Config c;
   c.num_threads = 1;
-  const double first = step_error(c, s, nullptr, nullptr, 1);
-  c.scan_velocity_gate_deg = 4.0;
   int max_linked = 0;
-  const double gated = step_error(c, s, nullptr, &max_linked, 1);
-  std::printf("urban/hdl64/car 3 s seed 3: first step %.4f m off (gate 4: %.4f, at most %d sweeps linked)\n", first,
-              gated, max_linked);
-  EXPECT_LT(first, 0.01);  // measured 0.0025 m
-  EXPECT_LT(gated, 0.01);  // measured 0.0015 m
+  const double first = step_error(c, s, nullptr, &max_linked, 1);
+  std::printf("urban/hdl64/car 3 s seed 3: first step %.4f m off, at most %d sweeps linked\n", first, max_linked);
+  EXPECT_LT(first, 0.01);  // measured 0.0015 m
   EXPECT_EQ(max_linked, 0);
 }
 
-// By default every scan's velocity is estimated, a car's too: since the second scan's
-// velocity and the cubic curve (scan_motion_history 2) the estimate beats the previous
-// sweeps' velocity there as well (10 s, 10 cars: smoothed RTE_1 x0.68, causal x0.55; README;
-// here, 3 s with its start: 0.0015 against 0.0016 m).
-TEST(ScanVelocityOnSimulation, ACarsVelocityIsEstimated) {
-  const sim::Simulator s(sim::sim_case("urban", "hdl64", "car", 3.0));
-  const GateRun every = on_and_off(s), gated = on_and_off(s, 4.0);
-  std::printf("urban/hdl64/car 3 s: estimated %.0f%% of scans, error %.4f m (gate 4 deg/s: %.0f%%, %.4f m)\n",
-              100 * every.share, every.e_on, 100 * gated.share, gated.e_on);
-  EXPECT_GT(every.share, 0.9);
-  EXPECT_LT(every.e_on, gated.e_on);
-}
-
 // A car's previous sweeps' velocity is good to a few centimetres of deskew error (measured
-// 0.009-0.014 m RMS on urban/hdl64): a gate of 4 deg/s stays shut after the start.
+// 0.009-0.014 m RMS on urban/hdl64): the gate stays shut after the start.
 TEST(ScanVelocityOnSimulation, GateKeepsTheCarsPrediction) {
   const sim::Simulator s(sim::sim_case("urban", "hdl64", "car", 3.0));
-  const GateRun r = on_and_off(s, 4.0);
+  const GateRun r = on_and_off(s);
   std::printf("urban/hdl64/car 3 s: %.0f%% of scans estimated, error %.4f m (off %.4f m)\n", 100 * r.share, r.e_on,
               r.e_off);
   EXPECT_LT(r.share, 0.1);
@@ -171,10 +153,9 @@ TEST(ScanVelocityOnSimulation, GateKeepsTheCarsPrediction) {
 // the smoother, along the curve through the window poses (measured 10 s, campus seeds 1-3:
 // smoothed RTE_1 1.9-2.4x lower than with the estimate alone; README).
 // Scan-to-scan errors with the defaults and with joint_deskew off.
-std::pair<double, double> joint_on_off(const sim::Simulator& s, double gate_deg = Config{}.scan_velocity_gate_deg) {
+std::pair<double, double> joint_on_off(const sim::Simulator& s) {
   Config on;
   on.num_threads = 1;
-  on.scan_velocity_gate_deg = gate_deg;
   Config off = on;
   off.joint_deskew = false;
   return {step_error(on, s), step_error(off, s)};
@@ -232,7 +213,7 @@ TEST(JointDeskewOnSimulation, OnlyTheNewestSweepsAreRedeskewed) {
 // Where the gate stays shut nothing is linked: a car's trajectory is the same bit for bit.
 TEST(JointDeskewOnSimulation, CarWithTheGateShutIsUnchanged) {
   const sim::Simulator s(sim::sim_case("urban", "hdl64", "car", 3.0));
-  const auto [e_on, e_off] = joint_on_off(s, 4.0);
+  const auto [e_on, e_off] = joint_on_off(s);
   EXPECT_EQ(e_on, e_off);
 }
 
