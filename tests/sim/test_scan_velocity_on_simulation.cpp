@@ -133,6 +133,24 @@ TEST(ScanVelocityOnSimulation, ACarsSecondScanKeepsItsStart) {
   EXPECT_EQ(max_linked, 0);
 }
 
+// Without the gate a car's velocity is estimated too, and since the second scan's velocity
+// and the cubic curve (scan_motion_history 2) that is more accurate there as well, at 1.7x the
+// time (10 s, 10 cars: smoothed RTE_1 x0.68, causal x0.55; README; here, 3 s with its start:
+// 0.0015 against 0.0016 m).
+TEST(ScanVelocityOnSimulation, WithoutTheGateACarsVelocityIsEstimated) {
+  const sim::Simulator s(sim::sim_case("urban", "hdl64", "car", 3.0));
+  Config c;
+  c.num_threads = 1;
+  double gated_share = 0, every_share = 0;
+  const double gated = step_error(c, s, &gated_share);
+  c.scan_velocity_gate_deg = 0;
+  const double every = step_error(c, s, &every_share);
+  std::printf("urban/hdl64/car 3 s: gate 0: estimated %.0f%% of scans, error %.4f m (gate 4 deg/s: %.0f%%, %.4f m)\n",
+              100 * every_share, every, 100 * gated_share, gated);
+  EXPECT_GT(every_share, 0.9);
+  EXPECT_LT(every, gated);
+}
+
 // A car's previous sweeps' velocity is good to a few centimetres of deskew error (measured
 // 0.009-0.014 m RMS on urban/hdl64): the gate stays shut after the start.
 TEST(ScanVelocityOnSimulation, GateKeepsTheCarsPrediction) {
