@@ -159,7 +159,10 @@ double Estimator::Impl::match_distance(int k, int iteration, double radius_befor
 // Config::sweep_midpoint_scale: every linked sweep's midpoint offset is solved in the full
 // solve, under its zero-mean prior with sigma the scale times the window's RMS velocity
 // change per sweep (its curve's poses sample the motion once a sweep: what they miss
-// within one grows with how fast the velocity changes). Returns whether any is.
+// within one grows with how fast the velocity changes), times (T / 0.1 s)^2 for a sweep of
+// T seconds: the scale is the one at 10 Hz, and what the curve misses grows two powers of T
+// faster than that change (measured against a fixed scale: 5 Hz, 8 walks and rides, RTE_1
+// x0.863, RTE_30 x0.867; 20 Hz x0.964, RTE_30 x1.082; README). Returns whether any is.
 bool Estimator::Impl::free_midpoints(Window& w) const {
   if (config.sweep_midpoint_scale <= 0 || w.links.empty() || config.disable_smoothing) return false;
   const Vector6d var = velocity_change_variance(motion_history(w.poses));
@@ -170,11 +173,13 @@ bool Estimator::Impl::free_midpoints(Window& w) const {
     const double sigma = std::max(config.sweep_midpoint_scale * std::sqrt(var[i]), i < 3 ? kFloorRad : kFloorM);
     information[i] = 1.0 / (sigma * sigma);
   }
+  constexpr double kReferenceSweep = 0.1;  // [s]
   int block = w.size();
   for (SweepLink& l : w.links) {
     if (l.next < 0 || !l.midpoint) continue;
     l.midpoint_block = block++;
-    l.midpoint_information = information;
+    const double r = l.dt[0] / kReferenceSweep;
+    l.midpoint_information = information / (r * r * r * r);
   }
   return block > w.size();
 }
