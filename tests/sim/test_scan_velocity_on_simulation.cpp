@@ -268,5 +268,23 @@ TEST(JointDeskewOnSimulation, MidpointsFollowAnAtvWithinTheSweep) {
   EXPECT_LT(e_with, 0.95 * e_without);
 }
 
+// The midpoint prior's sigma grows with (T / 0.1 s)^2: at 5 Hz a curve through the sweep
+// starts misses more within a sweep than the velocity change per sweep says. The default
+// against the scale that gives the 10 Hz sigma at 5 Hz (0.1 / 4), a 5 s ATV ride.
+TEST(JointDeskewOnSimulation, MidpointsLoosenWithTheSweepTime) {
+  sim::SimOptions o = sim::sim_case("campus", "pandarxt32", "atv", 5.0, 2);
+  o.rate_hz = 5.0;
+  const sim::Simulator s(o);
+  Config scaled;
+  scaled.num_threads = 2;
+  Config fixed = scaled;
+  fixed.sweep_midpoint_scale = scaled.sweep_midpoint_scale / 4;
+  const double e_scaled = step_error(scaled, s), e_fixed = step_error(fixed, s);
+  std::printf("campus/pandarxt32/atv 5 Hz 5 s: scan-to-scan error %.4f m (the 10 Hz sigma: %.4f m)\n", e_scaled,
+              e_fixed);
+  // Measured 0.0266 against 0.0363 m (seed 1: 0.0171 / 0.0193; campus/vlp16 walk 0.0515 / 0.0627).
+  EXPECT_LT(e_scaled, 0.9 * e_fixed);
+}
+
 }  // namespace
 }  // namespace form
