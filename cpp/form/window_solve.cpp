@@ -1,6 +1,6 @@
 // Sec. III-B: the ICP loop on the semi-linearized window and the full solve, with the
-// newest pose's prediction prior and (estimate_scan_velocity) its velocity; the
-// covariances of the solution are in window_covariance.cpp.
+// newest pose's prediction prior and (estimate_scan_velocity) its velocity; the second
+// scan's start is in second_scan.cpp, the covariances of the solution in window_covariance.cpp.
 #include <Eigen/Cholesky>
 #include <algorithm>
 #include <array>
@@ -107,55 +107,6 @@ bool Estimator::Impl::velocity_gate_open(const Vector6d& velocity_sigma) const {
   return velocity_sigma.head<3>().norm() > config.scan_velocity_gate_deg * std::numbers::pi / 180.0;
 }
 
-// estimate_scan_velocity on the second scan. Its pose is predicted from rest, and nothing
-// is known of the first sweep's motion, so its ICP loop first converges with both sweeps
-// rigid: a sensor moving at constant velocity distorts both alike, and the relative pose
-// comes out right (measured: 0.4 cm off on a car at 10 m/s). Then both are deskewed with
-// the chord between the two poses (the velocity they share at constant velocity), the map
-// is rebuilt, and the loop goes on estimating the second scan's velocity from there
-// against the first sweep as deskewed. Estimating it from the start instead, against the
-// rigid first sweep, is biased towards that sweep's zero velocity (on a car 0.0 against
-// 9.8 m/s, the relative pose 10 cm off).
-void Estimator::Impl::start_second_scan_motion(const Window& w, ScanMotionPrior& prior, ScanMotionCurve& curve) {
-  WindowScan &first = scans[0], &second = scans[1];
-  const Vector6d chord = velocity_between(w.poses[0], first.stamp, w.poses[1], second.stamp);
-  first.velocity = second.velocity = chord;
-  deskew(first.raw, first.times, chord, first.features);
-  deskew(second.raw, second.times, chord, second.features);
-  rebuild_map(config.max_dist_matching);
-  prior = scan_motion_prior();
-  curve = scan_motion_curve(w);
-  second.velocity_estimated = stats.velocity_estimated = true;
-}
-
-// The third scan's gate decides for the second one too (it has been estimated before
-// any gate could): where it is shut, the second sweep loses its estimate and is
-// repaired with the chords like the first (redeskew_window), so cars keep the deskew
-// the gate chose for them. Before the map for the third scan is built, at `stamp`.
-void Estimator::Impl::settle_second_scan(double stamp) {
-  if (next_id != 2 || scans.size() != 2 || scans[1].id != 1 || !scans[1].velocity_estimated) return;
-  if (!velocity_gate_open(velocity_change_sigma(2, stamp - scans[1].stamp))) scans[1].velocity_estimated = false;
-}
-
-// Sec. III-B matches within delta_match (max_dist_matching) throughout. The second scan's
-// pose is predicted from rest, and a sensor that is already moving can be a metre or more
-// from that guess (10 m/s at 10 Hz): matching only within delta_match, its ICP settled on a
-// wrong alignment (measured: urban / pandarxt32 car without distortion, scan 1 at -0.52 m
-// for +1.06 m, RTE_1 of the run 0.159 m against 0.003 with a 1.2 m radius). So that scan's
-// loop starts at kStartMatchFactor x delta_match (3.2 m by default: 32 m/s at 10 Hz, 16 m/s
-// at 5 Hz) and halves the distance once the pose has settled at the current one (its step
-// under kLevelSettled x the radius), down to delta_match; it only stops once there, and the
-// last iteration the loop may run is at delta_match whatever the schedule. Halving every
-// iteration instead left a 5 Hz car (2 m a sweep) 1.2 m off: urban/hdl64 without distortion,
-// RTE_1 0.172 m against 0.002. `radius_before` and `step_before` are the last iteration's.
-double Estimator::Impl::match_distance(int k, int iteration, double radius_before, double step_before) const {
-  constexpr double kStartMatchFactor = 4.0, kLevelSettled = 0.05;
-  const double d = config.max_dist_matching;
-  if (k != 1 || iteration + 1 >= config.max_num_rematches) return d;
-  if (iteration == 0) return kStartMatchFactor * d;
-  return step_before < kLevelSettled * radius_before ? std::max(d, 0.5 * radius_before) : radius_before;
-}
-
 // Config::sweep_midpoint_scale: every linked sweep's midpoint offset is solved in the full
 // solve, under its zero-mean prior with sigma the scale times the window's RMS velocity
 // change per sweep (its curve's poses sample the motion once a sweep: what they miss
@@ -254,11 +205,11 @@ void Estimator::Impl::optimize(int k) {
   // The last iteration's pose step, infinite after a change of the matching radius (a
   // wider radius moves the pose further: steps compare at one radius).
   double step_before = std::numeric_limits<double>::infinity();
-  double radius_before = 0.0, last_step = 0.0;
+  double radius_before = 0.0;
   for (int it = 0; it < max_iterations; ++it) {
     auto t0 = Clock::now();
     const auto t_iteration = t0;
-    const double radius = match_distance(k, it, radius_before, last_step);
+    const double radius = match_distance(k, it, radius_before, step_before);
     if (radius != radius_before) step_before = std::numeric_limits<double>::infinity();
     radius_before = radius;
     match_scan(scans.back().features, w.poses[static_cast<size_t>(kslot)], k, planar_map, point_map, radius,
@@ -308,7 +259,6 @@ void Estimator::Impl::optimize(int k) {
     seen[static_cast<size_t>(num_seen % kCycleMemory)] = start;
     ++num_seen;
     const double step = local(before, after).norm();
-    last_step = step;
     if (it + 1 < max_iterations && icp_out_of_time(it + 1, ms_since(t_iteration), step, step_before)) {
       stats.icp_budget_stop = true;
       break;

@@ -77,14 +77,12 @@ TEST(OdometryOnSimulation, VelocityPriorSmoothsTheCarsSteps) {
   EXPECT_LT(b.smoothed.rte[1].trans_rmse_m, 1.05 * a.smoothed.rte[1].trans_rmse_m);
 }
 
-// A recording that starts at speed: the second scan is about 1.06 m from where the pose is
-// predicted (from rest). With matches only within delta_match its ICP settled 0.52 m behind
-// the first pose; the start's wider matching distance finds the step (measured 3 mm off).
-TEST(OdometryOnSimulation, StartAtSpeedFindsTheFirstStep) {
-  sim::SimOptions o;
-  o.sensor = "pandarxt32";
-  o.duration = 10.0;  // the scene follows the path's length: two scans of the measured drive
-  o.distortion = false;
+// The first step of a run from its first two scans: its true length and how far the
+// estimate is from it [m].
+struct FirstStep {
+  double length = 0, off = 0;
+};
+FirstStep first_step(const sim::SimOptions& o) {
   const sim::Simulator s(o);
   Config c;
   c.num_threads = 1;
@@ -93,8 +91,20 @@ TEST(OdometryOnSimulation, StartAtSpeedFindsTheFirstStep) {
   const Pose p0 = est.register_scan(first.scan, first.stamp);
   const Pose p1 = est.register_scan(second.scan, second.stamp);
   const Pose truth = first.pose.inverse() * second.pose;
-  ASSERT_GT(truth.translation().norm(), 0.9);  // the premise: a metre in one sweep
-  EXPECT_LT(((p0.inverse() * p1).translation() - truth.translation()).norm(), 0.05);
+  return {truth.translation().norm(), ((p0.inverse() * p1).translation() - truth.translation()).norm()};
+}
+
+// A recording that starts at speed: the second scan is about 1.06 m from where the pose is
+// predicted (from rest). With matches only within delta_match its ICP settled 0.52 m behind
+// the first pose; the start's wider matching distance finds the step (measured 3 mm off).
+TEST(OdometryOnSimulation, StartAtSpeedFindsTheFirstStep) {
+  sim::SimOptions o;
+  o.sensor = "pandarxt32";
+  o.duration = 10.0;  // the scene follows the path's length: two scans of the measured drive
+  o.distortion = false;
+  const FirstStep f = first_step(o);
+  ASSERT_GT(f.length, 0.9);  // the premise: a metre in one sweep
+  EXPECT_LT(f.off, 0.05);
 }
 
 // The same at 5 Hz: two metres a sweep. Halving the matching distance every iteration
@@ -105,18 +115,10 @@ TEST(OdometryOnSimulation, StartAtSpeedFindsTheFirstStepAtFiveHertz) {
   o.duration = 10.0;
   o.rate_hz = 5.0;
   o.distortion = false;
-  const sim::Simulator s(o);
-  Config c;
-  c.num_threads = 1;
-  Estimator est(c);
-  const sim::SimScan first = s.scan(0), second = s.scan(1);
-  const Pose p0 = est.register_scan(first.scan, first.stamp);
-  const Pose p1 = est.register_scan(second.scan, second.stamp);
-  const Pose truth = first.pose.inverse() * second.pose;
-  ASSERT_GT(truth.translation().norm(), 1.8);  // the premise: two metres in one sweep
-  const double off = ((p0.inverse() * p1).translation() - truth.translation()).norm();
-  std::printf("5 Hz car: first step %.2f m, %.4f m off\n", truth.translation().norm(), off);
-  EXPECT_LT(off, 0.05);
+  const FirstStep f = first_step(o);
+  ASSERT_GT(f.length, 1.8);  // the premise: two metres in one sweep
+  std::printf("5 Hz car: first step %.2f m, %.4f m off\n", f.length, f.off);
+  EXPECT_LT(f.off, 0.05);
 }
 
 }  // namespace
