@@ -43,8 +43,9 @@ std::vector<DatasetSpec> known_datasets();
 // simulated spec "sim:SCENE/SENSOR/MOTION[:OPTION]..." (10 s by default) and a known simulated
 // name with options ("sim-hdl64:nodistortion"). Options: "15s" (duration), "nodistortion",
 // "cw" (clockwise head), "start=DEG" (first column's azimuth), "objects=N", "outliers=P",
-// "seed=N", "cols=N", "hz=N" (sweeps per second; 5 Hz doubles each sweep's motion); a real dataset takes only "cols=N" ("kitti:cols=2048"). Throws form::Error
-// on an unknown name or option.
+// "seed=N", "cols=N", "hz=N" (sweeps per second; 5 Hz doubles each sweep's motion); a real
+// dataset takes only "cols=N" ("kitti:cols=2048"). Throws form::Error on an unknown name or
+// option.
 std::vector<DatasetSpec> parse_datasets(const std::string& list);
 // One entry of that list.
 DatasetSpec parse_dataset(const std::string& name);
