@@ -58,7 +58,9 @@ PairLinearization accumulate_pair(std::span<const Match> planar, std::span<const
     Vector6d gq = Vector6d::Zero();
     Row6 Jq;
     const Pose T = Xm.inverse() * Xq;
-    for (const Match& m : planar) {
+    for (size_t i = 0; i < planar.size(); ++i) {
+      prefetch_ahead(planar, i, query, map);
+      const Match& m = planar[i];
       const double res = planar_residual_relative(T, query.planar_points[m.query], map.planar_points[m.map],
                                                   map.planar_normals[m.map], &Jq);
       const double sw = row_scale(planar_weight * res * res, loss.planar_scale);
@@ -109,7 +111,9 @@ double pair_cost(std::span<const Match> planar, std::span<const Match> point, co
                  const Features& map, const Pose& Xq, const Pose& Xm, double planar_weight, double point_weight) {
   double cost = 0.0;
   const Pose T = Xm.inverse() * Xq;
-  for (const Match& m : planar) {
+  for (size_t i = 0; i < planar.size(); ++i) {
+    prefetch_ahead(planar, i, query, map);
+    const Match& m = planar[i];
     const double r = planar_residual_relative(T, query.planar_points[m.query], map.planar_points[m.map],
                                               map.planar_normals[m.map]);
     cost += 0.5 * planar_weight * r * r;
@@ -134,7 +138,9 @@ double pair_cost(std::span<const Match> planar, std::span<const Match> point, co
   if (!loss.active()) return pair_cost(planar, point, query, map, Xq, Xm, planar_weight, point_weight);
   double cost = 0.0;
   const Pose T = Xm.inverse() * Xq;
-  for (const Match& m : planar) {
+  for (size_t i = 0; i < planar.size(); ++i) {
+    prefetch_ahead(planar, i, query, map);
+    const Match& m = planar[i];
     const double r = planar_residual_relative(T, query.planar_points[m.query], map.planar_points[m.map],
                                               map.planar_normals[m.map]);
     cost += 0.5 * robust_rho(loss.kernel, planar_weight * r * r, loss.planar_scale);
@@ -150,7 +156,9 @@ double pair_cost(std::span<const Match> planar, std::span<const Match> point, co
 void append_whitened_residuals(const PairFactor& f, const Features& query, const Features& map, const Pose& Xq,
                                const Pose& Xm, double planar_sigma, double point_sigma, std::vector<double>& planar,
                                std::vector<double>& point) {
-  for (const Match& m : f.planar) {
+  for (size_t i = 0; i < f.planar.size(); ++i) {
+    prefetch_ahead(f.planar, i, query, map);
+    const Match& m = f.planar[i];
     const double r = planar_residual(Xq, Xm, query.planar_points[m.query], map.planar_points[m.map],
                                      map.planar_normals[m.map]);
     planar.push_back(std::abs(r) / planar_sigma);

@@ -3,6 +3,7 @@
 // keypoint of the query scan and its nearest map point from another window scan, with
 // analytic Jacobians with respect to both poses (increments as in lie.hpp).
 #include <Eigen/Core>
+#include <cstddef>
 #include <span>
 #include <vector>
 
@@ -18,6 +19,20 @@ struct Match {
   int query = 0;
   int map = 0;
 };
+
+// The map side's indices jump around the map scan, so the factor loops stalled on its
+// loads (most of their time, measured with perf): they request the keypoints of the match
+// kPrefetchAhead places ahead before they need them.
+constexpr size_t kPrefetchAhead = 8;
+inline void prefetch_planar(const Match& m, const Features& query, const Features& map) {
+  __builtin_prefetch(query.planar_points.data() + m.query);
+  __builtin_prefetch(query.planar_normals.data() + m.query);
+  __builtin_prefetch(map.planar_points.data() + m.map);
+  __builtin_prefetch(map.planar_normals.data() + m.map);
+}
+inline void prefetch_ahead(std::span<const Match> planar, size_t i, const Features& query, const Features& map) {
+  if (i + kPrefetchAhead < planar.size()) prefetch_planar(planar[i + kPrefetchAhead], query, map);
+}
 
 // All correspondences from one scan (the query, matched when it was the newest scan)
 // to one other window scan. One factor per scan pair, as in the paper's Fig. 3.

@@ -113,10 +113,12 @@ void linearize_sweep_pair(std::span<const Match> planar, std::span<const Match> 
     return std::sqrt(w * robust_weight(loss.kernel, s, scale));
   };
   // Matches visited in order of their bin pair (a counting sort per slice of matches).
-  constexpr int kSlice = 1024, kPairs = kBins * kBins;
+  // That order is not the keypoints' order either, so `fetch` requests the keypoints of
+  // the match kAhead places ahead (their loads were 80 % of planar_point's time, perf).
+  constexpr int kSlice = 1024, kPairs = kBins * kBins, kAhead = static_cast<int>(kPrefetchAhead);
   std::array<int, kSlice> order;
   std::array<unsigned char, kSlice> pair_of;
-  auto by_pair = [&](auto matches, auto time_q, auto time_m, auto visit) {
+  auto by_pair = [&](auto matches, auto time_q, auto time_m, auto fetch, auto visit) {
     for (size_t begin = 0; begin < matches.size(); begin += kSlice) {
       const int n = static_cast<int>(std::min<size_t>(kSlice, matches.size() - begin));
       std::array<int, kPairs + 1> start{};
@@ -129,10 +131,14 @@ void linearize_sweep_pair(std::span<const Match> planar, std::span<const Match> 
       for (int p = 0; p < kPairs; ++p) start[static_cast<size_t>(p) + 1] += start[static_cast<size_t>(p)];
       std::array<int, kPairs + 1> fill = start;
       for (int i = 0; i < n; ++i) order[static_cast<size_t>(fill[pair_of[static_cast<size_t>(i)]]++)] = i;
+      const auto at = [&](int k) -> const Match& { return matches[begin + static_cast<size_t>(order[static_cast<size_t>(k)])]; };
+      for (int k = 0; k < std::min(kAhead, n); ++k) fetch(at(k));
       for (int p = 0; p < kPairs; ++p) {
         if (start[static_cast<size_t>(p)] == start[static_cast<size_t>(p) + 1]) continue;
-        for (int k = start[static_cast<size_t>(p)]; k < start[static_cast<size_t>(p) + 1]; ++k)
-          visit(matches[begin + static_cast<size_t>(order[static_cast<size_t>(k)])]);
+        for (int k = start[static_cast<size_t>(p)]; k < start[static_cast<size_t>(p) + 1]; ++k) {
+          if (k + kAhead < n) fetch(at(k + kAhead));
+          visit(at(k));
+        }
         spread(p);
       }
     }
@@ -143,10 +149,15 @@ void linearize_sweep_pair(std::span<const Match> planar, std::span<const Match> 
   auto point_time = [](const SweepSide& side, int i) {
     return side.linked() ? static_cast<double>(side.times->point[static_cast<size_t>(i)]) : 0.0;
   };
+  const auto fetch_planar = [&](const Match& m) { prefetch_planar(m, query, map); };
+  const auto fetch_point = [&](const Match& m) {
+    __builtin_prefetch(query.point_points.data() + m.query);
+    __builtin_prefetch(map.point_points.data() + m.map);
+  };
   Row6 Jq, Jm;
   by_pair(
       planar, [&](const Match& m) { return planar_time(qside, m.query); },
-      [&](const Match& m) { return planar_time(mside, m.map); },
+      [&](const Match& m) { return planar_time(mside, m.map); }, fetch_planar,
       [&](const Match& m) {
         const SidePoint a = planar_point(qside, query, m.query), b = planar_point(mside, map, m.map);
         const double res = planar_residual(Xq, Xm, a.p, b.p, b.n, &Jq, &Jm);
@@ -164,7 +175,7 @@ void linearize_sweep_pair(std::span<const Match> planar, std::span<const Match> 
   Matrix36 Jq3, Jm3;
   by_pair(
       point, [&](const Match& m) { return point_time(qside, m.query); },
-      [&](const Match& m) { return point_time(mside, m.map); },
+      [&](const Match& m) { return point_time(mside, m.map); }, fetch_point,
       [&](const Match& m) {
         if (rows + 3 > kRows) fold();
         const SidePoint a = point_point(qside, query, m.query), b = point_point(mside, map, m.map);
