@@ -139,6 +139,9 @@ struct Config {
   // Kernel scale c in units of each residual's sigma; 0 = automatic: c = tuning constant *
   // max(robust spread of the newest scan's whitened residuals, 1) (README, "Robust matching").
   double robust_scale = 0.0;
+  // ... whose spread is floored at this many sigma (the automatic scale is never below
+  // tuning constant x this; README, "Robust matching").
+  double robust_scale_floor = 1.0;
 
   // --- Keyscans and map (Sec. III-C) ---
   int max_num_keyscans = 50;         // N_key

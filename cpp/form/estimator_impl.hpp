@@ -32,10 +32,6 @@ namespace form {
 using Clock = std::chrono::steady_clock;
 inline double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
 
-// Floor of the automatic robust scale's spread, in units of sigma (README, "Robust matching").
-// 1 (one sigma) measured best among 0.3, 1 and 3.
-constexpr double kRobustFloor = 1.0;
-
 // A scan in the window: its keypoints in its own frame, and which of them are map points.
 struct WindowScan {
   int id = 0;
@@ -130,7 +126,7 @@ struct Estimator::Impl {
 
   // Robust matching: a fixed scale, or before any measurement the floor of the automatic one.
   double fixed_or_floor_scale() const {
-    return config.robust_scale > 0 ? config.robust_scale : robust_tuning_constant(config.robust_kernel) * kRobustFloor;
+    return config.robust_scale > 0 ? config.robust_scale : robust_tuning_constant(config.robust_kernel) * config.robust_scale_floor;
   }
   // The whitened residual magnitudes of `fs` at the window's poses, into robust_planar and
   // robust_point (scratch: for the robust scale and the covariance's variance of unit weight).
@@ -145,12 +141,20 @@ struct Estimator::Impl {
                                 config.point_sigma, robust_planar, robust_point);
     }
   }
-  // The automatic scale from the whitened residuals of `fs` at the window's poses.
-  void update_robust_scale(const Window& w, const std::vector<PairFactor>& fs) {
+  // The automatic scale from the whitened residuals of `fs` at the window's poses, matched
+  // within `radius`. Wider than delta_match (the second scan, predicted from rest) the
+  // scale is at least that radius: residuals up to it are expected there, and a tighter
+  // kernel kept whatever agreed with rest, traffic moving along with the sensor (measured:
+  // urban / vlp16 car among 30 moving objects, the first step 0.9 m short for 1 m).
+  void update_robust_scale(const Window& w, const std::vector<PairFactor>& fs, double radius) {
     if (!robust.active() || config.robust_scale > 0) return;
     collect_whitened_residuals(w, fs);
-    robust.planar_scale = automatic_robust_scale(robust.kernel, robust_planar, 1, kRobustFloor);
-    robust.point_scale = automatic_robust_scale(robust.kernel, robust_point, 3, kRobustFloor);
+    robust.planar_scale = automatic_robust_scale(robust.kernel, robust_planar, 1, config.robust_scale_floor);
+    robust.point_scale = automatic_robust_scale(robust.kernel, robust_point, 3, config.robust_scale_floor);
+    if (radius > config.max_dist_matching) {
+      robust.planar_scale = std::max(robust.planar_scale, radius / config.feature_sigma);
+      robust.point_scale = std::max(robust.point_scale, radius / config.point_sigma);
+    }
   }
 
   double weight() const { return 1.0 / (config.feature_sigma * config.feature_sigma); }

@@ -216,7 +216,7 @@ void Estimator::Impl::optimize(int k) {
                matches);
     stats.ms_match += ms_since(t0);
     t0 = Clock::now();
-    update_robust_scale(w, matches.factors);
+    update_robust_scale(w, matches.factors, radius);
     const Pose start = w.poses[static_cast<size_t>(kslot)];
     double velocity_step = 0.0;
     if (motion) {

@@ -59,6 +59,7 @@ const std::vector<Param>& params() {
       {"velocity_prior_scale", &Config::velocity_prior_scale, "constant-velocity prior between consecutive window poses: sigma of the velocity change per sweep in units of its RMS over the window (0 = off)"},
       {"robust_kernel", &Config::robust_kernel, "kernel on the match residuals: none, huber, cauchy or geman_mcclure"},
       {"robust_scale", &Config::robust_scale, "kernel scale in units of sigma (0 = automatic from the residuals)"},
+      {"robust_scale_floor", &Config::robust_scale_floor, "the automatic scale's spread is at least this [sigma]"},
       {"compute_covariance", &Config::compute_covariance, "marginal covariances of the newest and the smoothed poses"},
       {"calibrated_covariance", &Config::calibrated_covariance, "covariances from the measured residual spread plus motion distortion (false: information at feature_sigma)"},
       {"covariance_scale", &Config::covariance_scale, "multiplies every covariance (1 = as modelled)"},

@@ -61,6 +61,9 @@ TEST(RobustKernel, NamesRoundTripAndBadNamesAreRejected) {
   c.robust_scale = std::nan("");
   EXPECT_THROW(validate(c), Error);
   c = Config();
+  c.robust_scale_floor = 0.0;
+  EXPECT_THROW(validate(c), Error);
+  c = Config();
   c.robust_kernel = static_cast<RobustKernel>(17);
   try {
     validate(c);

@@ -121,5 +121,21 @@ TEST(OdometryOnSimulation, StartAtSpeedFindsTheFirstStepAtFiveHertz) {
   EXPECT_LT(f.off, 0.05);
 }
 
+// The start among traffic that drives along with the sensor (30 moving objects, a third of
+// the returns): predicted from rest, those cars agree with rest and the static scene is a
+// metre off. With the kernel as tight there as later, the second scan kept the cars' answer
+// (measured 1.26 m off); at least as wide as the start's matching distance it finds the
+// step (2.8 cm off).
+TEST(OdometryOnSimulation, StartAmongTrafficFindsTheFirstStep) {
+  sim::SimOptions o;
+  o.duration = 10.0;
+  o.seed = 3;
+  o.moving_objects = 30;
+  const FirstStep f = first_step(o);
+  ASSERT_GT(f.length, 0.8);  // the premise: most of a metre in one sweep
+  std::printf("car among traffic: first step %.2f m, %.4f m off\n", f.length, f.off);
+  EXPECT_LT(f.off, 0.1);
+}
+
 }  // namespace
 }  // namespace form
