@@ -137,10 +137,13 @@ struct Config {
   // tied on most with moving clutter, where least squares diverged (README, "Robust matching").
   RobustKernel robust_kernel = RobustKernel::GemanMcClure;
   // Kernel scale c in units of each residual's sigma; 0 = automatic: c = tuning constant *
-  // max(robust spread of the newest scan's whitened residuals, 1) (README, "Robust matching").
+  // max(robust spread of the newest scan's whitened residuals, floor) (README, "Robust matching").
   double robust_scale = 0.0;
-  // ... whose spread is floored at this many sigma (the automatic scale is never below
-  // tuning constant x this; README, "Robust matching").
+  // ... whose spread is floored at this many sigma: the automatic scale is never below
+  // tuning constant x this (Geman-McClure: 3.8 x feature_sigma = 0.38 m). Measured, 0.5
+  // against 1 on 12 simulated sequences among moving traffic: smoothed RTE_1 x0.57, RTE_30
+  // x0.49 (lower on all 12), clean cars and walks x0.93-0.95; but corridor walks x1.37 and
+  // a 180 deg/s spin lost (106 deg off, 7.5 at 1): kept at 1 (README, "Robust matching").
   double robust_scale_floor = 1.0;
 
   // --- Keyscans and map (Sec. III-C) ---

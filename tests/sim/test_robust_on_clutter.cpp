@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdio>
 
 #include "form/estimator.hpp"
 #include "form_eval/report.hpp"
@@ -49,6 +50,32 @@ TEST(RobustOnClutter, KernelKeepsTheDriveUnderBoundsAndBeatsLeastSquares) {
   const eval::EvalReport p = run_smoothed(clutter(), plain);
   ASSERT_EQ(p.rte.size(), 2u);
   EXPECT_LT(r.rte[1].trans_rmse_m, 0.7 * p.rte[1].trans_rmse_m);
+}
+
+// Traffic: an ATV ride with 10 moving cars and pedestrians, some at about its speed. With
+// the kernel's spread floored at one sigma (c >= 0.38 m, the default), residuals of a car
+// moving along are inliers and drag the poses; at half a sigma they are not. Measured
+// (10 s, seed 1): RTE_30 0.079 m at floor 1 against 0.026 m at 0.5.
+TEST(RobustOnClutter, TighterFloorKeepsTrafficOut) {
+  sim::SimOptions o;
+  o.scene = "campus";
+  o.sensor = "pandarxt32";
+  o.motion = "atv";
+  o.duration = 10.0;
+  o.moving_objects = 10;
+  Config wide;
+  wide.num_threads = 1;
+  ASSERT_EQ(wide.robust_scale_floor, 1.0);
+  Config tight = wide;
+  tight.robust_scale_floor = 0.5;
+  const eval::EvalReport t = run_smoothed(o, tight), w = run_smoothed(o, wide);
+  ASSERT_EQ(t.rte.size(), 2u);
+  ASSERT_EQ(w.rte.size(), 2u);
+  std::printf("ATV among traffic: RTE_1 / RTE_30 floor 0.5 %.4f / %.4f, floor 1 %.4f / %.4f m\n",
+              t.rte[0].trans_rmse_m, t.rte[1].trans_rmse_m, w.rte[0].trans_rmse_m, w.rte[1].trans_rmse_m);
+  EXPECT_LT(t.rte[1].trans_rmse_m, 0.04);
+  EXPECT_LT(t.rte[1].trans_rmse_m, 0.6 * w.rte[1].trans_rmse_m);
+  EXPECT_LT(t.rte[0].trans_rmse_m, w.rte[0].trans_rmse_m);
 }
 
 }  // namespace
