@@ -145,7 +145,7 @@ struct Estimator::Impl {
   // within `radius`. Wider than delta_match (the second scan, predicted from rest) the
   // scale is at least that radius: residuals up to it are expected there, and a tighter
   // kernel kept whatever agreed with rest, traffic moving along with the sensor (measured:
-  // urban / vlp16 car among 30 moving objects, the first step 0.9 m short for 1 m).
+  // urban / hdl64 car among 30 moving objects, the first step 1.26 m off; 2.8 cm with this).
   void update_robust_scale(const Window& w, const std::vector<PairFactor>& fs, double radius) {
     if (!robust.active() || config.robust_scale > 0) return;
     collect_whitened_residuals(w, fs);
