@@ -30,6 +30,10 @@ inline void prefetch_planar(const Match& m, const Features& query, const Feature
   __builtin_prefetch(map.planar_points.data() + m.map);
   __builtin_prefetch(map.planar_normals.data() + m.map);
 }
+inline void prefetch_point(const Match& m, const Features& query, const Features& map) {
+  __builtin_prefetch(query.point_points.data() + m.query);
+  __builtin_prefetch(map.point_points.data() + m.map);
+}
 inline void prefetch_ahead(std::span<const Match> planar, size_t i, const Features& query, const Features& map) {
   if (i + kPrefetchAhead < planar.size()) prefetch_planar(planar[i + kPrefetchAhead], query, map);
 }

@@ -150,10 +150,7 @@ void linearize_sweep_pair(std::span<const Match> planar, std::span<const Match> 
     return side.linked() ? static_cast<double>(side.times->point[static_cast<size_t>(i)]) : 0.0;
   };
   const auto fetch_planar = [&](const Match& m) { prefetch_planar(m, query, map); };
-  const auto fetch_point = [&](const Match& m) {
-    __builtin_prefetch(query.point_points.data() + m.query);
-    __builtin_prefetch(map.point_points.data() + m.map);
-  };
+  const auto fetch_point = [&](const Match& m) { prefetch_point(m, query, map); };
   Row6 Jq, Jm;
   by_pair(
       planar, [&](const Match& m) { return planar_time(qside, m.query); },

@@ -8,6 +8,7 @@
 #include "form/estimator.hpp"
 #include "form_eval/report.hpp"
 #include "form_sim/simulator.hpp"
+#include "sim/sim_case.hpp"
 
 namespace form {
 namespace {
@@ -57,11 +58,7 @@ TEST(RobustOnClutter, KernelKeepsTheDriveUnderBoundsAndBeatsLeastSquares) {
 // moving along are inliers and drag the poses; at half a sigma they are not. Measured
 // (10 s, seed 1): RTE_30 0.079 m at floor 1 against 0.026 m at 0.5.
 TEST(RobustOnClutter, TighterFloorKeepsTrafficOut) {
-  sim::SimOptions o;
-  o.scene = "campus";
-  o.sensor = "pandarxt32";
-  o.motion = "atv";
-  o.duration = 10.0;
+  sim::SimOptions o = sim::sim_case("campus", "pandarxt32", "atv", 10.0);
   o.moving_objects = 10;
   Config wide;
   wide.num_threads = 1;
