@@ -53,6 +53,10 @@ void validate(const Config& c) {
           "robust_kernel", "must be one of none, huber, cauchy, geman_mcclure");
   require(std::isfinite(c.robust_scale) && c.robust_scale >= 0, "robust_scale", "must be >= 0 (0 = automatic)");
   require(std::isfinite(c.robust_scale_floor) && c.robust_scale_floor > 0, "robust_scale_floor", "must be > 0");
+  require(std::isfinite(c.robust_outlier_fraction) && c.robust_outlier_fraction >= 0 && c.robust_outlier_fraction < 1,
+          "robust_outlier_fraction", "must be in [0, 1)");
+  require(std::isfinite(c.robust_weak_ratio) && c.robust_weak_ratio >= 0 && c.robust_weak_ratio <= 1,
+          "robust_weak_ratio", "must be in [0, 1]");
   require(std::isfinite(c.covariance_scale) && c.covariance_scale > 0, "covariance_scale", "must be > 0");
   for (const auto& [v, name] : {std::pair{c.drift_sigma, "drift_sigma"}, std::pair{c.drift_sigma_deg, "drift_sigma_deg"},
                                 std::pair{c.drift_turn_sigma, "drift_turn_sigma"},

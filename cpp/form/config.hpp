@@ -140,11 +140,21 @@ struct Config {
   // max(robust spread of the newest scan's whitened residuals, floor) (README, "Robust matching").
   double robust_scale = 0.0;
   // ... whose spread is floored at this many sigma: the automatic scale is never below
-  // tuning constant x this (Geman-McClure: 3.8 x feature_sigma = 0.38 m). Measured, 0.5
-  // against 1 on 12 simulated sequences among moving traffic: smoothed RTE_1 x0.57, RTE_30
-  // x0.49 (lower on all 12), clean cars and walks x0.93-0.95; but corridor walks x1.37 and
-  // a 180 deg/s spin lost (106 deg off, 7.5 at 1): kept at 1 (README, "Robust matching").
-  double robust_scale_floor = 1.0;
+  // tuning constant x this (Geman-McClure: 3.8 x 0.5 x feature_sigma = 0.19 m). Measured, 0.5
+  // against 1 (with the two rules below) on 12 simulated sequences among moving traffic:
+  // smoothed RTE_1 x0.57, RTE_30 x0.49 (lower on all 12); on 22 clean ones x0.97 / x0.93
+  // (README, "Robust matching").
+  double robust_scale_floor = 0.5;
+  // ... and at least the scale at which no more than this fraction of the newest scan's
+  // matches gets under half weight (0 = off). A prediction far off leaves the true matches
+  // beyond a tight kernel: without it a 180 deg/s spin that stops was lost at floor 0.5
+  // (107 deg off; 7.2 deg with it, as at floor 1).
+  double robust_outlier_fraction = 0.1;
+  // ... and the floor widens back to 1 where the matched normals' weakest direction has less
+  // than this fraction of the middle one's information (full at a third of it; 0 = off;
+  // weak_direction.hpp): a corridor's axis rests on a few matches a tight kernel drops
+  // (12 corridor walks against floor 1: RTE_1 x1.04 with it; 7 were x1.34 without).
+  double robust_weak_ratio = 0.1;
 
   // --- Keyscans and map (Sec. III-C) ---
   int max_num_keyscans = 50;         // N_key

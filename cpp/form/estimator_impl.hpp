@@ -26,6 +26,7 @@
 #include "form/smoother.hpp"
 #include "form/time_budget.hpp"
 #include "form/voxel_map.hpp"
+#include "form/weak_direction.hpp"
 
 namespace form {
 
@@ -141,16 +142,33 @@ struct Estimator::Impl {
                                 config.point_sigma, robust_planar, robust_point);
     }
   }
+  // weak_direction_ratio of the matched normals of `fs` (weak_direction.hpp); 1 when unused.
+  double weak_ratio(const Window& w, const std::vector<PairFactor>& fs) const {
+    if (config.robust_weak_ratio <= 0.0 || config.robust_scale_floor >= 1.0) return 1.0;
+    Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
+    for (const PairFactor& f : fs) {
+      const int q = w.slot(f.query_scan), m = w.slot(f.map_scan);
+      if (q < 0 || m < 0) continue;
+      add_normal_scatter(f, *w.features[static_cast<size_t>(m)], w.poses[static_cast<size_t>(m)], scatter);
+    }
+    return weak_direction_ratio(scatter);
+  }
   // The automatic scale from the whitened residuals of `fs` at the window's poses, matched
   // within `radius`. Wider than delta_match (the second scan, predicted from rest) the
   // scale is at least that radius: residuals up to it are expected there, and a tighter
   // kernel kept whatever agreed with rest, traffic moving along with the sensor (measured:
   // urban / hdl64 car among 30 moving objects, the first step 1.26 m off; 2.8 cm with this).
+  // The floor widens where one direction of the translation is weak (weak_direction.hpp),
+  // and the scale where more than robust_outlier_fraction of the matches would be turned
+  // down: a prediction far off (a spin that stops) leaves the true matches there.
   void update_robust_scale(const Window& w, const std::vector<PairFactor>& fs, double radius) {
     if (!robust.active() || config.robust_scale > 0) return;
     collect_whitened_residuals(w, fs);
-    robust.planar_scale = automatic_robust_scale(robust.kernel, robust_planar, 1, config.robust_scale_floor);
-    robust.point_scale = automatic_robust_scale(robust.kernel, robust_point, 3, config.robust_scale_floor);
+    const double floor = floor_for_weak_direction(config.robust_scale_floor, weak_ratio(w, fs), config.robust_weak_ratio);
+    robust.planar_scale =
+        automatic_robust_scale(robust.kernel, robust_planar, 1, floor, config.robust_outlier_fraction);
+    robust.point_scale =
+        automatic_robust_scale(robust.kernel, robust_point, 3, floor, config.robust_outlier_fraction);
     if (radius > config.max_dist_matching) {
       robust.planar_scale = std::max(robust.planar_scale, radius / config.feature_sigma);
       robust.point_scale = std::max(robust.point_scale, radius / config.point_sigma);

@@ -1,6 +1,7 @@
 #include "form/robust_kernel.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 #include "form/error.hpp"
 
@@ -43,10 +44,27 @@ double robust_spread(std::span<double> magnitudes, int dimension) {
   return dimension == 1 ? 1.4826 * median : median / 1.5382;
 }
 
-double automatic_robust_scale(RobustKernel kernel, std::span<double> magnitudes, int dimension, double floor) {
+double half_weight_residual(RobustKernel kernel) {
+  switch (kernel) {
+    case RobustKernel::Huber: return 2.0;                               // c / |r| = 1/2
+    case RobustKernel::Cauchy: return 1.0;                              // 1 / (1 + s / c^2) = 1/2
+    case RobustKernel::GemanMcClure: return std::sqrt(std::sqrt(2.0) - 1.0);  // c^4 / (c^2 + s)^2 = 1/2
+    case RobustKernel::None: break;
+  }
+  return 1.0;
+}
+
+double automatic_robust_scale(RobustKernel kernel, std::span<double> magnitudes, int dimension, double floor,
+                              double max_outlier_fraction) {
   constexpr size_t kMinResiduals = 10;
-  const double spread = magnitudes.size() < kMinResiduals ? floor : robust_spread(magnitudes, dimension);
-  return robust_tuning_constant(kernel) * std::max(spread, floor);
+  if (magnitudes.size() < kMinResiduals) return robust_tuning_constant(kernel) * floor;
+  const double c = robust_tuning_constant(kernel) * std::max(robust_spread(magnitudes, dimension), floor);
+  if (max_outlier_fraction <= 0.0 || max_outlier_fraction >= 1.0) return c;
+  // The residual with this fraction of the matches above it gets half weight at most.
+  const auto n = static_cast<double>(magnitudes.size());
+  const auto at = static_cast<size_t>(std::min(n - 1.0, std::floor((1.0 - max_outlier_fraction) * n)));
+  std::nth_element(magnitudes.begin(), magnitudes.begin() + static_cast<std::ptrdiff_t>(at), magnitudes.end());
+  return std::max(c, magnitudes[at] / half_weight_residual(kernel));
 }
 
 }  // namespace form

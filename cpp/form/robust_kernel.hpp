@@ -71,8 +71,15 @@ double robust_tuning_constant(RobustKernel kernel);
 // chi distribution with 3 degrees of freedom. Reorders `magnitudes`. 0 when empty.
 double robust_spread(std::span<double> magnitudes, int dimension);
 
-// The automatic scale: tuning constant * max(spread, floor). With too few residuals
-// (< 10) the spread is unknown and the floor is used.
-double automatic_robust_scale(RobustKernel kernel, std::span<double> magnitudes, int dimension, double floor);
+// The residual, in units of c, whose weight is 1/2 (Huber 2, Cauchy 1, Geman-McClure
+// sqrt(sqrt(2) - 1) = 0.644).
+double half_weight_residual(RobustKernel kernel);
+
+// The automatic scale: tuning constant * max(spread, floor), and with max_outlier_fraction
+// in (0, 1) at least the scale at which no more than that fraction of the residuals gets
+// under half weight. With too few residuals (< 10) the spread is unknown and the floor is
+// used. Reorders `magnitudes`.
+double automatic_robust_scale(RobustKernel kernel, std::span<double> magnitudes, int dimension, double floor,
+                              double max_outlier_fraction = 0.0);
 
 }  // namespace form

@@ -99,6 +99,34 @@ TEST(RobustKernel, SpreadAndAutomaticScale) {
   EXPECT_NEAR(robust_spread(g3, 3), 1.0, 0.03);
 }
 
+TEST(RobustKernel, OutlierFractionWidensTheScale) {
+  // 80 residuals of 0.2 sigma and 20 of 4 sigma: the spread (0.30) is under the floor 0.5,
+  // so the plain scale is 3.8 x 0.5 = 1.9, where every 4-sigma residual weighs
+  // (1.9^2 / (1.9^2 + 16))^2 = 0.03.
+  std::vector<double> u(80, 0.2);
+  u.insert(u.end(), 20, 4.0);
+  std::vector<double> copy = u;
+  EXPECT_NEAR(automatic_robust_scale(RobustKernel::GemanMcClure, copy, 1, 0.5), 1.9, 1e-12);
+  // At most 10 % under half weight: residual 90 of 100 (sorted), 4.0, gets exactly half.
+  copy = u;
+  const double c = automatic_robust_scale(RobustKernel::GemanMcClure, copy, 1, 0.5, 0.1);
+  EXPECT_NEAR(c, 4.0 / std::sqrt(std::sqrt(2.0) - 1.0), 1e-12);
+  EXPECT_NEAR(robust_weight(RobustKernel::GemanMcClure, 16.0, c), 0.5, 1e-12);
+  // 25 % allowed: the 20 % above are let go, the plain scale stands.
+  copy = u;
+  EXPECT_NEAR(automatic_robust_scale(RobustKernel::GemanMcClure, copy, 1, 0.5, 0.25), 1.9, 1e-12);
+  // The half-weight points of the other kernels.
+  for (RobustKernel k : {RobustKernel::Huber, RobustKernel::Cauchy}) {
+    copy = u;
+    const double ck = automatic_robust_scale(k, copy, 1, 0.5, 0.1);
+    EXPECT_NEAR(ck, 4.0 / half_weight_residual(k), 1e-12);
+    EXPECT_NEAR(robust_weight(k, 16.0, ck), 0.5, 1e-12);
+  }
+  // Off (0) and too few residuals: the floor, whatever the tail.
+  std::vector<double> few = {10.0, 20.0};
+  EXPECT_NEAR(automatic_robust_scale(RobustKernel::GemanMcClure, few, 1, 1.0, 0.1), 3.8, 1e-12);
+}
+
 Eigen::Vector3d random_vec(std::mt19937& rng, double scale) {
   std::uniform_real_distribution<double> u(-scale, scale);
   return {u(rng), u(rng), u(rng)};

@@ -201,7 +201,8 @@ INSTANTIATE_TEST_SUITE_P(Motions, Consistency,
 // (its degenerate axis): causal mean 3.1 with drift, 168 without (seeds 2-4 1.3 / 1.1 / 1.1
 // and 69 / 26 / 15). The campus walk needed it while its start tilted every pose (causal
 // 6.6 with, 24.2 without); since the second scan's velocity is estimated (2026-12-13) it is
-// 0.2 with and 1.0 without, conservative either way. The band is 6 / 4 to 6 x 2.5. The
+// 0.2 with and 1.0 without, conservative either way. The band is 6 / 4 to 6 x 2.5 (smoothed
+// 6 / 12 to 6 x 2.5). The
 // VLP-16 car drifts much less since more of its features have normals
 // (normal_adjacent_reach, 2026-12-13): causal mean with / without the model seeds 2-5 2.0 / 5.6, 1.45 / 3.7, 2.5 / 6.6, 2.4 / 6.7 (before, seed 2 11.4 / 21.6).
 // The model, fitted on the earlier runs, is conservative there now; the case (seed 4)
@@ -225,7 +226,9 @@ TEST_P(AbsoluteConsistency, AbsolutePoseNeesWithDriftHasTheChiSquareMean) {
   ASSERT_GT(n.causal.v.size(), 45u);
   EXPECT_GT(n.causal.mean(), 6.0 / 4);
   EXPECT_LT(n.causal.mean(), 6.0 * 2.5);
-  EXPECT_GT(n.smoothed.mean(), 6.0 / 4 / 2);  // smoothed poses are more accurate, same drift
+  // Smoothed poses are more accurate under the same drift model: conservative. Since the
+  // tighter robust floor (2026-12-14) the VLP-16 car's smoothed mean is 0.70 (0.8 before).
+  EXPECT_GT(n.smoothed.mean(), 6.0 / 4 / 3);
   EXPECT_LT(n.smoothed.mean(), 6.0 * 2.5);
   Config none = c;
   none.drift_sigma = none.drift_sigma_deg = none.drift_turn_sigma = none.drift_turn_sigma_deg = 0.0;

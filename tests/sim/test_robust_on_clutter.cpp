@@ -54,17 +54,17 @@ TEST(RobustOnClutter, KernelKeepsTheDriveUnderBoundsAndBeatsLeastSquares) {
 }
 
 // Traffic: an ATV ride with 10 moving cars and pedestrians, some at about its speed. With
-// the kernel's spread floored at one sigma (c >= 0.38 m, the default), residuals of a car
-// moving along are inliers and drag the poses; at half a sigma they are not. Measured
-// (10 s, seed 1): RTE_30 0.079 m at floor 1 against 0.026 m at 0.5.
+// the kernel's spread floored at one sigma (c >= 0.38 m, the default before 2026-12-14),
+// residuals of a car moving along are inliers and drag the poses; at half a sigma (the
+// default) they are not. Measured (10 s, seed 1): RTE_30 0.079 m at floor 1 against 0.026 m.
 TEST(RobustOnClutter, TighterFloorKeepsTrafficOut) {
   sim::SimOptions o = sim::sim_case("campus", "pandarxt32", "atv", 10.0);
   o.moving_objects = 10;
-  Config wide;
-  wide.num_threads = 1;
-  ASSERT_EQ(wide.robust_scale_floor, 1.0);
-  Config tight = wide;
-  tight.robust_scale_floor = 0.5;
+  Config tight;
+  tight.num_threads = 1;
+  ASSERT_EQ(tight.robust_scale_floor, 0.5);
+  Config wide = tight;
+  wide.robust_scale_floor = 1.0;
   const eval::EvalReport t = run_smoothed(o, tight), w = run_smoothed(o, wide);
   ASSERT_EQ(t.rte.size(), 2u);
   ASSERT_EQ(w.rte.size(), 2u);
@@ -73,6 +73,26 @@ TEST(RobustOnClutter, TighterFloorKeepsTrafficOut) {
   EXPECT_LT(t.rte[1].trans_rmse_m, 0.04);
   EXPECT_LT(t.rte[1].trans_rmse_m, 0.6 * w.rte[1].trans_rmse_m);
   EXPECT_LT(t.rte[0].trans_rmse_m, w.rte[0].trans_rmse_m);
+}
+
+// The corridor: its axis rests on a few matches (door frames, the far end) whose residuals
+// are larger than the walls', and a kernel tight for traffic drops them; where the matched
+// normals leave one direction weak the floor widens back to one sigma (weak_direction.hpp).
+// Measured (os0-128 walk, seed 1, 10 s): RTE_1 0.195 m without the rule, 0.071 m with it
+// (0.076 m at floor 1).
+TEST(RobustOnClutter, CorridorAxisKeepsTheWideFloor) {
+  const sim::SimOptions o = sim::sim_case("corridor", "os0-128", "handheld", 10.0);
+  Config rule;
+  ASSERT_GT(rule.robust_weak_ratio, 0.0);
+  Config off = rule;
+  off.robust_weak_ratio = 0.0;
+  const eval::EvalReport r = run_smoothed(o, rule), n = run_smoothed(o, off);
+  ASSERT_FALSE(r.rte.empty());
+  ASSERT_FALSE(n.rte.empty());
+  std::printf("corridor walk: RTE_1 with the weak-direction rule %.4f m, without %.4f m\n", r.rte[0].trans_rmse_m,
+              n.rte[0].trans_rmse_m);
+  EXPECT_LT(r.rte[0].trans_rmse_m, 0.1);
+  EXPECT_LT(r.rte[0].trans_rmse_m, 0.6 * n.rte[0].trans_rmse_m);
 }
 
 }  // namespace

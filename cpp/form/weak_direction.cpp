@@ -1,0 +1,32 @@
+#include "form/weak_direction.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+
+namespace form {
+
+void add_normal_scatter(const PairFactor& f, const Features& map, const Pose& Xm, Eigen::Matrix3d& scatter) {
+  Eigen::Matrix3d local = Eigen::Matrix3d::Zero();  // in the map scan's frame, rotated once
+  for (const Match& m : f.planar) {
+    const Eigen::Vector3d& n = map.planar_normals[m.map];
+    local.noalias() += n * n.transpose();
+  }
+  scatter.noalias() += Xm.linear() * local * Xm.linear().transpose();
+}
+
+double weak_direction_ratio(const Eigen::Matrix3d& scatter) {
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(scatter, Eigen::EigenvaluesOnly);
+  const Eigen::Vector3d l = es.eigenvalues();  // ascending
+  return l(1) > 0.0 ? std::max(l(0), 0.0) / l(1) : 0.0;
+}
+
+double floor_for_weak_direction(double floor, double ratio, double weak_ratio) {
+  if (weak_ratio <= 0.0 || floor >= 1.0 || ratio >= weak_ratio) return floor;
+  const double lo = weak_ratio / 3.0;
+  if (ratio <= lo) return 1.0;
+  const double a = std::log(ratio / lo) / std::log(3.0);  // 0 at lo, 1 at weak_ratio
+  return 1.0 + a * (floor - 1.0);
+}
+
+}  // namespace form

@@ -1,0 +1,30 @@
+#pragma once
+// Beyond the paper: how evenly the newest matches pin the translation, for the robust
+// kernel's floor. In a corridor the axis rests on a few matches (door frames, the far end)
+// whose residuals are larger than the walls' (os0-128 corridor: median 0.29 against 0.057
+// sigma), so a kernel made tight for traffic turns exactly those down and the pose slides
+// along the axis (corridor seed 1: RTE_1 0.076 -> 0.195 m at floor 0.5). Where one direction
+// is weak the floor widens back to one sigma (README, "Robust matching").
+#include <Eigen/Core>
+
+#include "form/factors.hpp"
+#include "form/features.hpp"
+#include "form/lie.hpp"
+
+namespace form {
+
+// scatter += sum of n n^T over the planar matches of `f`, n the matched map normal in the
+// world frame (map scan at pose Xm): per direction, the translation information of the
+// point-to-plane matches in units of sigma^-2.
+void add_normal_scatter(const PairFactor& f, const Features& map, const Pose& Xm, Eigen::Matrix3d& scatter);
+
+// Smallest over middle eigenvalue of the scatter: near 0 when a single direction rests on
+// few matches (a corridor's axis: 0.015-0.04 measured), 0.08-0.8 in streets, campus and
+// forest; 0 for an empty scatter.
+double weak_direction_ratio(const Eigen::Matrix3d& scatter);
+
+// The kernel's floor for that ratio: `floor` at or above `weak_ratio`, max(floor, 1) at or
+// below weak_ratio / 3, log-linear between (no jump from scan to scan). weak_ratio 0: `floor`.
+double floor_for_weak_direction(double floor, double ratio, double weak_ratio);
+
+}  // namespace form
