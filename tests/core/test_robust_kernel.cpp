@@ -122,7 +122,7 @@ TEST(RobustKernel, OutlierFractionWidensTheScale) {
     EXPECT_NEAR(ck, 4.0 / half_weight_residual(k), 1e-12);
     EXPECT_NEAR(robust_weight(k, 16.0, ck), 0.5, 1e-12);
   }
-  // Off (0) and too few residuals: the floor, whatever the tail.
+  // Too few residuals: the floor, whatever the tail (off, 0, is the first call above).
   std::vector<double> few = {10.0, 20.0};
   EXPECT_NEAR(automatic_robust_scale(RobustKernel::GemanMcClure, few, 1, 1.0, 0.1), 3.8, 1e-12);
 }
