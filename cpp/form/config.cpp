@@ -33,6 +33,9 @@ void validate(const Config& c) {
   require(std::isfinite(c.feature_sigma) && c.feature_sigma > 0, "feature_sigma", "must be > 0");
   require(std::isfinite(c.scan_velocity_gate_deg) && c.scan_velocity_gate_deg >= 0, "scan_velocity_gate_deg",
           "must be >= 0 (0 = every scan)");
+  require(std::isfinite(c.scan_velocity_weak_ratio) && c.scan_velocity_weak_ratio >= 0 &&
+              c.scan_velocity_weak_ratio <= 1,
+          "scan_velocity_weak_ratio", "must be in [0, 1]");
   require(c.scan_motion_history >= 0 && c.scan_motion_history <= 2, "scan_motion_history",
           "must be 0 (constant velocity), 1 or 2 (earlier poses in the newest sweep's curve)");
   require(c.sweep_curve_nodes >= 2 && c.sweep_curve_nodes <= 6, "sweep_curve_nodes",

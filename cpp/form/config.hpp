@@ -53,6 +53,14 @@ struct Config {
   // (scan_motion.hpp). Measured on 41 simulated walks and ATV rides, 2 against 1: smoothed
   // RTE_1 x0.95, RTE_30 x0.77, causal RTE_1 x0.90; cars unchanged (README, deskew).
   int scan_motion_history = 2;
+  // ... holding that velocity's translation at its prediction (the chord between the last
+  // poses) along a direction the newest matches leave weak: one whose share of the matched
+  // normals' information is under this fraction of the middle direction's (fully under a
+  // third of it; 0 = off; weak_direction.hpp). A sweep's distortion cannot tell the velocity
+  // along it from the pose (a corridor's axis rests on a door frame or the far end, all
+  // seen at about one time in the sweep). Measured: 5 Hz corridor / os0-128 walk seed 2,
+  // RTE_1 1.85 -> 0.015 m (README, deskew).
+  double scan_velocity_weak_ratio = 0.1;
   // ... and deskew those scans inside the smoother once the next scan is in the window:
   // along the curve through the window poses around the sweep (sweep_curve_nodes), so their
   // keypoints move with the poses being solved (sweep_curve.hpp, sweep_factor.hpp).

@@ -142,16 +142,33 @@ struct Estimator::Impl {
                                 config.point_sigma, robust_planar, robust_point);
     }
   }
-  // weak_direction_ratio of the matched normals of `fs` (weak_direction.hpp); 1 when unused.
-  double weak_ratio(const Window& w, const std::vector<PairFactor>& fs) const {
-    if (config.robust_weak_ratio <= 0.0 || config.robust_scale_floor >= 1.0) return 1.0;
+  // The weak direction of the matched normals of `fs` (weak_direction.hpp), for the rules
+  // that use it; ratio 1 when none does.
+  WeakDirection newest_weak_direction(const Window& w, const std::vector<PairFactor>& fs, bool motion) const {
+    const bool floor_rule = config.robust_weak_ratio > 0.0 && config.robust_scale_floor < 1.0 && robust.active() &&
+                            config.robust_scale <= 0;
+    const bool hold_rule = motion && config.scan_velocity_weak_ratio > 0.0;
+    if (!floor_rule && !hold_rule) return {};
     Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
     for (const PairFactor& f : fs) {
       const int q = w.slot(f.query_scan), m = w.slot(f.map_scan);
       if (q < 0 || m < 0) continue;
       add_normal_scatter(f, *w.features[static_cast<size_t>(m)], w.poses[static_cast<size_t>(m)], scatter);
     }
-    return weak_direction_ratio(scatter);
+    return weak_direction(scatter);
+  }
+  // Config::scan_velocity_weak_ratio: ScanMotionPrior::translation_hold, the velocity
+  // prior's information along the weak direction `d` of the newest matches times up to
+  // 10^4 (weakness, weak_direction.hpp: smoothly from none at the ratio to all at a third of
+  // it). `pose`: the newest scan's, whose frame the velocity is in.
+  void hold_weak_velocity(const WeakDirection& d, const Pose& pose, ScanMotionPrior& prior) const {
+    prior.translation_hold.setZero();
+    const double a = weakness(d.ratio, config.scan_velocity_weak_ratio);
+    if (a <= 0.0) return;
+    const Eigen::Vector3d axis = pose.linear().transpose() * d.axis;  // scan frame
+    const Eigen::Vector3d s2 = prior.velocity_sigma.tail<3>().cwiseAbs2();
+    const double info = 1.0 / axis.cwiseAbs2().dot(s2);
+    prior.translation_hold = (std::pow(1e4, a) - 1.0) * info * axis * axis.transpose();
   }
   // The automatic scale from the whitened residuals of `fs` at the window's poses, matched
   // within `radius`. Wider than delta_match (the second scan, predicted from rest) the
@@ -161,10 +178,11 @@ struct Estimator::Impl {
   // The floor widens where one direction of the translation is weak (weak_direction.hpp),
   // and the scale where more than robust_outlier_fraction of the matches would be turned
   // down: a prediction far off (a spin that stops) leaves the true matches there.
-  void update_robust_scale(const Window& w, const std::vector<PairFactor>& fs, double radius) {
+  // `weak_ratio`: the newest matches' (newest_weak_direction).
+  void update_robust_scale(const Window& w, const std::vector<PairFactor>& fs, double radius, double weak_ratio) {
     if (!robust.active() || config.robust_scale > 0) return;
     collect_whitened_residuals(w, fs);
-    const double floor = floor_for_weak_direction(config.robust_scale_floor, weak_ratio(w, fs), config.robust_weak_ratio);
+    const double floor = floor_for_weak_direction(config.robust_scale_floor, weak_ratio, config.robust_weak_ratio);
     robust.planar_scale =
         automatic_robust_scale(robust.kernel, robust_planar, 1, floor, config.robust_outlier_fraction);
     robust.point_scale =

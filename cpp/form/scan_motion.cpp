@@ -135,6 +135,8 @@ double refine_scan_motion(std::span<const PairFactor> factors, const Window& w, 
     g[6 + i] += wv * (velocity[i] - prior.velocity[i]);
     H(i, i) += 1.0 / (prior.pose_sigma[i] * prior.pose_sigma[i]);
   }
+  H.block<3, 3>(9, 9) += prior.translation_hold;
+  g.segment<3>(9) += prior.translation_hold * (velocity.tail<3>() - prior.velocity.tail<3>());
   const Vector12 step = -H.ldlt().solve(g);
   if (!step.allFinite()) return 0.0;
   pose = retract(pose, step.head<6>());

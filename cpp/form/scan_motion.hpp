@@ -22,6 +22,10 @@ struct ScanMotionPrior {
   Vector6d velocity = Vector6d::Zero();            // predicted body velocity [rad/s; m/s]
   Vector6d velocity_sigma = Vector6d::Ones();      // its standard deviation
   Vector6d pose_sigma = Vector6d::Constant(0.1);   // damping of the pose step [rad; m]
+  // Extra information on the velocity's translation (scan frame) towards the prediction:
+  // along a direction the matches leave weak the sweep's distortion cannot tell the
+  // velocity from the pose, and the chord between the poses is the better estimate there.
+  Eigen::Matrix3d translation_hold = Eigen::Matrix3d::Zero();
 };
 
 // The motion within the newest sweep. With no earlier poses, constant velocity; with one or

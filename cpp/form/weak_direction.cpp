@@ -21,12 +21,25 @@ double weak_direction_ratio(const Eigen::Matrix3d& scatter) {
   return l(1) > 0.0 ? std::max(l(0), 0.0) / l(1) : 0.0;
 }
 
-double floor_for_weak_direction(double floor, double ratio, double weak_ratio) {
-  if (weak_ratio <= 0.0 || floor >= 1.0 || ratio >= weak_ratio) return floor;
+WeakDirection weak_direction(const Eigen::Matrix3d& scatter) {
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(scatter);
+  const Eigen::Vector3d l = es.eigenvalues();  // ascending
+  WeakDirection d;
+  d.axis = es.eigenvectors().col(0);
+  d.ratio = l(1) > 0.0 ? std::max(l(0), 0.0) / l(1) : 0.0;
+  return d;
+}
+
+double weakness(double ratio, double weak_ratio) {
+  if (weak_ratio <= 0.0 || ratio >= weak_ratio) return 0.0;
   const double lo = weak_ratio / 3.0;
   if (ratio <= lo) return 1.0;
-  const double a = std::log(ratio / lo) / std::log(3.0);  // 0 at lo, 1 at weak_ratio
-  return 1.0 + a * (floor - 1.0);
+  return std::log(weak_ratio / ratio) / std::log(3.0);  // 0 at weak_ratio, 1 at lo
+}
+
+double floor_for_weak_direction(double floor, double ratio, double weak_ratio) {
+  if (floor >= 1.0) return floor;
+  return floor + weakness(ratio, weak_ratio) * (1.0 - floor);
 }
 
 }  // namespace form

@@ -23,6 +23,18 @@ void add_normal_scatter(const PairFactor& f, const Features& map, const Pose& Xm
 // forest; 0 for an empty scatter.
 double weak_direction_ratio(const Eigen::Matrix3d& scatter);
 
+// The weak direction itself: the unit eigenvector of the scatter's smallest eigenvalue
+// (world frame), with its ratio as above.
+struct WeakDirection {
+  Eigen::Vector3d axis = Eigen::Vector3d::UnitX();
+  double ratio = 1.0;
+};
+WeakDirection weak_direction(const Eigen::Matrix3d& scatter);
+
+// How weak that is, in [0, 1]: 0 at or above `weak_ratio`, 1 at or below weak_ratio / 3,
+// log-linear between (the ramp of floor_for_weak_direction). weak_ratio 0: 0.
+double weakness(double ratio, double weak_ratio);
+
 // The kernel's floor for that ratio: `floor` at or above `weak_ratio`, max(floor, 1) at or
 // below weak_ratio / 3, log-linear between (no jump from scan to scan). weak_ratio 0: `floor`.
 double floor_for_weak_direction(double floor, double ratio, double weak_ratio);

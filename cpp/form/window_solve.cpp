@@ -216,11 +216,13 @@ void Estimator::Impl::optimize(int k) {
                matches);
     stats.ms_match += ms_since(t0);
     t0 = Clock::now();
-    update_robust_scale(w, matches.factors, radius);
+    const WeakDirection weak = newest_weak_direction(w, matches.factors, motion);
+    update_robust_scale(w, matches.factors, radius, weak.ratio);
     const Pose start = w.poses[static_cast<size_t>(kslot)];
     double velocity_step = 0.0;
     if (motion) {
       WindowScan& s = scans.back();
+      hold_weak_velocity(weak, w.poses[static_cast<size_t>(kslot)], motion_prior);
       velocity_step = refine_scan_motion(matches.factors, w, s.raw, s.times, motion_prior, motion_curve, weight(),
                                          point_weight(), robust, w.poses[static_cast<size_t>(kslot)], s.velocity, s.features);
     }

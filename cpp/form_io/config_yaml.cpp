@@ -43,6 +43,7 @@ const std::vector<Param>& params() {
       {"joint_deskew_sweeps", &Config::joint_deskew_sweeps, "the newest this many sweeps are deskewed inside the smoother (0 = every one in the window)"},
       {"sweep_midpoint_scale", &Config::sweep_midpoint_scale, "linked sweeps' free midpoint: its prior's sigma in RMS velocity changes per sweep (0 = off)"},
       {"scan_velocity_gate_deg", &Config::scan_velocity_gate_deg, "estimate a scan's velocity only when the angular velocity changes by more than this RMS per sweep [deg/s] (0 = always)"},
+      {"scan_velocity_weak_ratio", &Config::scan_velocity_weak_ratio, "hold the estimated velocity at its prediction along a direction whose share of the matched normals' information is under this fraction of the middle one's (0 = off)"},
       {"scan_motion_history", &Config::scan_motion_history, "earlier window poses the estimated sweep's motion curve passes through (0 = constant velocity, 1, 2)"},
       {"min_range", &Config::min_range, "returns closer than this are ignored [m]"},
       {"max_range", &Config::max_range, "returns farther than this are ignored [m]"},

@@ -157,5 +157,24 @@ TEST(ScanMotion, TightPriorHoldsThePredictedVelocity) {
   EXPECT_NEAR(f.pose.translation().x(), 0.25, 0.05);
 }
 
+TEST(ScanMotion, TranslationHoldKeepsOneAxisAtThePrediction) {
+  // Config::scan_velocity_weak_ratio: information on the velocity's translation along one
+  // axis holds that component at the prediction (4 m/s forward, the truth 6); the other
+  // components are still recovered from the distortion, and without the hold all are.
+  Vector6d v;
+  v << 0.05, -0.1, 0.8, 6.0, 0.5, 0.2;
+  Sweep s = make_sweep(Pose::Identity(), v);
+  ScanMotionPrior prior = unknown();
+  prior.velocity(3) = 4.0;
+  const Fit free = fit(s, {&s.factor, 1}, prior, 100.0, 1.0, 15);
+  EXPECT_NEAR(free.velocity(3), 6.0, 1e-2);
+  prior.translation_hold = 1e8 * Eigen::Vector3d::UnitX() * Eigen::Vector3d::UnitX().transpose();
+  const Fit held = fit(s, {&s.factor, 1}, prior, 100.0, 1.0, 15);
+  EXPECT_NEAR(held.velocity(3), 4.0, 1e-3) << held.velocity.transpose();
+  EXPECT_LT((held.velocity - v).head<3>().norm(), 2e-2) << held.velocity.transpose();  // of 0.8 rad/s
+  EXPECT_NEAR(held.velocity(4), 0.5, 2e-2) << held.velocity.transpose();
+  EXPECT_NEAR(held.velocity(5), 0.2, 2e-2) << held.velocity.transpose();
+}
+
 }  // namespace
 }  // namespace form

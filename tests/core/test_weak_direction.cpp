@@ -59,5 +59,24 @@ TEST(WeakDirection, FloorWidensLogLinearlyBelowTheRatio) {
   EXPECT_DOUBLE_EQ(floor_for_weak_direction(2.0, 0.0, 0.1), 2.0);  // a floor already wide
 }
 
+TEST(WeakDirection, AxisAndWeaknessOfACorridor) {
+  // The corridor's axis turned 30 deg about z in the world: the weak direction follows it.
+  const Corridor c;
+  Pose turned = Pose::Identity();
+  turned.linear() = Eigen::AngleAxisd(M_PI / 6, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  Eigen::Matrix3d s = Eigen::Matrix3d::Zero();
+  add_normal_scatter(c.factor, c.map, turned, s);
+  const WeakDirection d = weak_direction(s);
+  EXPECT_NEAR(std::abs(d.axis.dot(turned.linear() * Eigen::Vector3d::UnitX())), 1.0, 1e-12);
+  EXPECT_NEAR(d.ratio, 0.02, 1e-12);
+  EXPECT_DOUBLE_EQ(d.ratio, weak_direction_ratio(s));
+  // The ramp both rules use: none at or above the ratio, all at or below a third of it.
+  EXPECT_DOUBLE_EQ(weakness(0.5, 0.1), 0.0);
+  EXPECT_DOUBLE_EQ(weakness(0.1, 0.1), 0.0);
+  EXPECT_DOUBLE_EQ(weakness(0.02, 0.1), 1.0);
+  EXPECT_NEAR(weakness(0.1 / std::sqrt(3.0), 0.1), 0.5, 1e-12);
+  EXPECT_DOUBLE_EQ(weakness(0.0, 0.0), 0.0);  // off
+}
+
 }  // namespace
 }  // namespace form

@@ -1,4 +1,5 @@
-// The robust-matching parameters in YAML: names, round trip, and errors naming the key.
+// The robust-matching parameters in YAML (and the velocity hold, which shares their weak-
+// direction rule): names, round trip, and errors naming the key.
 #include <gtest/gtest.h>
 
 #include "form/error.hpp"
@@ -23,6 +24,10 @@ TEST(ConfigYamlRobust, KernelAndScaleRoundTrip) {
     EXPECT_DOUBLE_EQ(back.robust_outlier_fraction, 0.2);
     EXPECT_DOUBLE_EQ(back.robust_weak_ratio, 0.05);
   }
+  EXPECT_NE(defaults.find("scan_velocity_weak_ratio: 0.1\n"), std::string::npos);
+  EXPECT_DOUBLE_EQ(config_from_yaml(config_to_yaml(config_from_yaml("scan_velocity_weak_ratio: 0.05\n")))
+                       .scan_velocity_weak_ratio,
+                   0.05);
 }
 
 TEST(ConfigYamlRobust, BadValuesNameTheKey) {
@@ -44,6 +49,8 @@ TEST(ConfigYamlRobust, BadValuesNameTheKey) {
   EXPECT_NE(message("robust_outlier_fraction: -0.1").find("robust_outlier_fraction must be in [0, 1)"),
             std::string::npos);
   EXPECT_NE(message("robust_weak_ratio: 2").find("robust_weak_ratio must be in [0, 1]"), std::string::npos);
+  EXPECT_NE(message("scan_velocity_weak_ratio: -1").find("scan_velocity_weak_ratio must be in [0, 1]"),
+            std::string::npos);
 }
 
 }  // namespace

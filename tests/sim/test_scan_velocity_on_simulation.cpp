@@ -167,6 +167,26 @@ TEST(ScanVelocityOnSimulation, GateKeepsTheCarsPrediction) {
   EXPECT_GT(all, 0.9);  // the gate, not something else, decides
 }
 
+// scan_velocity_weak_ratio: along a corridor's axis the sweep's distortion cannot tell the
+// velocity from the pose (the axis rests on a door frame or the far end, seen at about one
+// time in the sweep). Without the hold, a 5 Hz walk's third scan estimated -2.6 m/s along
+// the axis (the truth +1.3): deskewed with it, it pulled the next pose a sweep short and the
+// run away (10 s: RTE_1 1.85 m, 0.015 with the hold; README, deskew).
+TEST(ScanVelocityOnSimulation, CorridorAxisKeepsThePredictedVelocity) {
+  sim::SimOptions o = sim::sim_case("corridor", "os0-128", "handheld", 5.0, 2);
+  o.rate_hz = 5.0;
+  const sim::Simulator s(o);
+  Config held;
+  held.num_threads = 1;
+  ASSERT_GT(held.scan_velocity_weak_ratio, 0.0);
+  Config free = held;
+  free.scan_velocity_weak_ratio = 0.0;
+  const double e_held = step_error(held, s), e_free = step_error(free, s);
+  std::printf("corridor/os0-128 5 Hz 5 s: step error with the hold %.4f m, without %.4f m\n", e_held, e_free);
+  EXPECT_LT(e_held, 0.04);
+  EXPECT_GT(e_free, 3 * e_held);
+}
+
 // joint_deskew (default): the sweeps whose velocity the gate estimates are then deskewed in
 // the smoother, along the curve through the window poses (measured 10 s, campus seeds 1-3:
 // smoothed RTE_1 1.9-2.4x lower than with the estimate alone; README).
