@@ -15,12 +15,6 @@ void add_normal_scatter(const PairFactor& f, const Features& map, const Pose& Xm
   scatter.noalias() += Xm.linear() * local * Xm.linear().transpose();
 }
 
-double weak_direction_ratio(const Eigen::Matrix3d& scatter) {
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(scatter, Eigen::EigenvaluesOnly);
-  const Eigen::Vector3d l = es.eigenvalues();  // ascending
-  return l(1) > 0.0 ? std::max(l(0), 0.0) / l(1) : 0.0;
-}
-
 WeakDirection weak_direction(const Eigen::Matrix3d& scatter) {
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(scatter);
   const Eigen::Vector3d l = es.eigenvalues();  // ascending
@@ -29,6 +23,8 @@ WeakDirection weak_direction(const Eigen::Matrix3d& scatter) {
   d.ratio = l(1) > 0.0 ? std::max(l(0), 0.0) / l(1) : 0.0;
   return d;
 }
+
+double weak_direction_ratio(const Eigen::Matrix3d& scatter) { return weak_direction(scatter).ratio; }
 
 double weakness(double ratio, double weak_ratio) {
   if (weak_ratio <= 0.0 || ratio >= weak_ratio) return 0.0;
