@@ -148,11 +148,12 @@ struct Config {
   // max(robust spread of the newest scan's whitened residuals, floor) (README, "Robust matching").
   double robust_scale = 0.0;
   // ... whose spread is floored at this many sigma: the automatic scale is never below
-  // tuning constant x this (Geman-McClure: 3.8 x 0.5 x feature_sigma = 0.19 m). Measured, 0.5
-  // against 1 (with the two rules below) on 12 simulated sequences among moving traffic:
-  // smoothed RTE_1 x0.57, RTE_30 x0.49 (lower on all 12); on 22 clean ones x0.97 / x0.93
-  // (README, "Robust matching").
-  double robust_scale_floor = 0.5;
+  // tuning constant x this (Geman-McClure: 3.8 x 0.25 x feature_sigma = 0.095 m). Measured
+  // with the two rules below, 0.5 against 1 on 12 simulated sequences among moving traffic:
+  // smoothed RTE_1 x0.57, RTE_30 x0.49; then 0.25 against 0.5 on 17 others: RTE_1 x0.66,
+  // RTE_30 x0.58; on 42 clean walks, rides, cars and corridors at 10 and 20 Hz x0.96 /
+  // x0.93, on 32 at 5 Hz x0.95 / x0.76 (README, "Robust matching").
+  double robust_scale_floor = 0.25;
   // ... and at least the scale at which no more than this fraction of the newest scan's
   // matches gets under half weight (0 = off). A prediction far off leaves the true matches
   // beyond a tight kernel: without it a 180 deg/s spin that stops was lost at floor 0.5

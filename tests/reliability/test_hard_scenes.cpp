@@ -91,10 +91,10 @@ TEST(HardScenes, SuddenFastRotation) {
   report("180 deg/s spin", e);
   EXPECT_LT(e.max_translation, 1.0);
   EXPECT_LT(e.max_rotation_deg, 10.0);  // measured 7.2 deg at the spin (distortion of 18 deg a sweep)
-  // The tight kernel (robust_scale_floor 0.5) needs its outlier guard when the spin stops:
+  // The tight kernel (robust_scale_floor 0.25, and 0.5 before) needs its outlier guard when the spin stops:
   // the prediction still turns 18 deg a sweep, the ground agrees with it, a quarter of the
   // matches (the walls) fall under half weight, and without the guard the prediction won
-  // (measured: 1.8, 12.8, 26.8, ... 107 deg off). If this ever passes without the guard, the
+  // (measured at 0.5: 1.8, 12.8, 26.8, ... 107 deg off; at 0.25 116 deg). If this ever passes without the guard, the
   // guard's reason is gone and its default should be measured again.
   form::Config unguarded;
   unguarded.robust_outlier_fraction = 0.0;

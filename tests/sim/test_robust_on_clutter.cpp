@@ -55,31 +55,37 @@ TEST(RobustOnClutter, KernelKeepsTheDriveUnderBoundsAndBeatsLeastSquares) {
 
 // Traffic: an ATV ride with 10 moving cars and pedestrians, some at about its speed. With
 // the kernel's spread floored at one sigma (c >= 0.38 m, the default before 2026-12-14),
-// residuals of a car moving along are inliers and drag the poses; at half a sigma (the
-// default) they are not. Measured (10 s, seed 1): RTE_30 0.079 m at floor 1 against 0.026 m.
+// residuals of a car moving along are inliers and drag the poses; at a quarter of a sigma
+// (the default, c >= 0.095 m) they are not, and half a sigma (0.19 m) is between. Measured
+// (10 s, seed 1): RTE_30 0.0119 m at floor 0.25, 0.026 m at 0.5, 0.079 m at 1.
 TEST(RobustOnClutter, TighterFloorKeepsTrafficOut) {
   sim::SimOptions o = sim::sim_case("campus", "pandarxt32", "atv", 10.0);
   o.moving_objects = 10;
   Config tight;
   tight.num_threads = 1;
-  ASSERT_EQ(tight.robust_scale_floor, 0.5);
+  ASSERT_EQ(tight.robust_scale_floor, 0.25);
+  Config half = tight;
+  half.robust_scale_floor = 0.5;
   Config wide = tight;
   wide.robust_scale_floor = 1.0;
-  const eval::EvalReport t = run_smoothed(o, tight), w = run_smoothed(o, wide);
+  const eval::EvalReport t = run_smoothed(o, tight), h = run_smoothed(o, half), w = run_smoothed(o, wide);
   ASSERT_EQ(t.rte.size(), 2u);
+  ASSERT_EQ(h.rte.size(), 2u);
   ASSERT_EQ(w.rte.size(), 2u);
-  std::printf("ATV among traffic: RTE_1 / RTE_30 floor 0.5 %.4f / %.4f, floor 1 %.4f / %.4f m\n",
-              t.rte[0].trans_rmse_m, t.rte[1].trans_rmse_m, w.rte[0].trans_rmse_m, w.rte[1].trans_rmse_m);
-  EXPECT_LT(t.rte[1].trans_rmse_m, 0.04);
-  EXPECT_LT(t.rte[1].trans_rmse_m, 0.6 * w.rte[1].trans_rmse_m);
-  EXPECT_LT(t.rte[0].trans_rmse_m, w.rte[0].trans_rmse_m);
+  std::printf("ATV among traffic: RTE_1 / RTE_30 floor 0.25 %.4f / %.4f, 0.5 %.4f / %.4f, 1 %.4f / %.4f m\n",
+              t.rte[0].trans_rmse_m, t.rte[1].trans_rmse_m, h.rte[0].trans_rmse_m, h.rte[1].trans_rmse_m,
+              w.rte[0].trans_rmse_m, w.rte[1].trans_rmse_m);
+  EXPECT_LT(t.rte[1].trans_rmse_m, 0.02);
+  EXPECT_LT(t.rte[1].trans_rmse_m, 0.7 * h.rte[1].trans_rmse_m);
+  EXPECT_LT(h.rte[1].trans_rmse_m, 0.6 * w.rte[1].trans_rmse_m);
+  EXPECT_LT(t.rte[0].trans_rmse_m, h.rte[0].trans_rmse_m);
 }
 
 // The corridor: its axis rests on a few matches (door frames, the far end) whose residuals
 // are larger than the walls', and a kernel tight for traffic drops them; where the matched
 // normals leave one direction weak the floor widens back to one sigma (weak_direction.hpp).
-// Measured (os0-128 walk, seed 1, 10 s): RTE_1 0.195 m without the rule, 0.071 m with it
-// (0.076 m at floor 1).
+// Measured (os0-128 walk, seed 1, 10 s, floor 0.25): RTE_1 0.420 m without the rule, 0.085 m
+// with it (at floor 0.5: 0.195 / 0.071 m; at floor 1 0.076 m).
 TEST(RobustOnClutter, CorridorAxisKeepsTheWideFloor) {
   const sim::SimOptions o = sim::sim_case("corridor", "os0-128", "handheld", 10.0);
   Config rule;

@@ -134,21 +134,21 @@ TEST(ScanVelocityOnSimulation, ACarsSecondScanKeepsItsStart) {
 }
 
 // Without the gate a car's velocity is estimated too, and since the second scan's velocity
-// and the cubic curve (scan_motion_history 2) that is more accurate there as well, at 1.7x the
-// time (10 s, 10 cars: smoothed RTE_1 x0.68, causal x0.55; README; here, 3 s with its start:
-// 0.0015 against 0.0016 m).
+// and the cubic curve (scan_motion_history 2) that is more accurate there as well, at 1.6x
+// the time (10 s, 10 cars at robust_scale_floor 0.25: smoothed RTE_1 x0.63, causal x0.52;
+// README). Here, scan to scan: 0.0014 against 0.0026 m (over the first 3 s even, 0.0014 / 0.0013).
 TEST(ScanVelocityOnSimulation, WithoutTheGateACarsVelocityIsEstimated) {
-  const sim::Simulator s(sim::sim_case("urban", "hdl64", "car", 3.0));
+  const sim::Simulator s(sim::sim_case("urban", "hdl64", "car", 10.0));
   Config c;
   c.num_threads = 1;
   double gated_share = 0, every_share = 0;
   const double gated = step_error(c, s, &gated_share);
   c.scan_velocity_gate_deg = 0;
   const double every = step_error(c, s, &every_share);
-  std::printf("urban/hdl64/car 3 s: gate 0: estimated %.0f%% of scans, error %.4f m (gate 4 deg/s: %.0f%%, %.4f m)\n",
+  std::printf("urban/hdl64/car 10 s: gate 0: estimated %.0f%% of scans, error %.4f m (gate 4 deg/s: %.0f%%, %.4f m)\n",
               100 * every_share, every, 100 * gated_share, gated);
   EXPECT_GT(every_share, 0.9);
-  EXPECT_LT(every, gated);
+  EXPECT_LT(every, 0.8 * gated);
 }
 
 // A car's previous sweeps' velocity is good to a few centimetres of deskew error (measured
