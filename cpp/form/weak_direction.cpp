@@ -24,8 +24,6 @@ WeakDirection weak_direction(const Eigen::Matrix3d& scatter) {
   return d;
 }
 
-double weak_direction_ratio(const Eigen::Matrix3d& scatter) { return weak_direction(scatter).ratio; }
-
 double weakness(double ratio, double weak_ratio) {
   if (weak_ratio <= 0.0 || ratio >= weak_ratio) return 0.0;
   const double lo = weak_ratio / 3.0;

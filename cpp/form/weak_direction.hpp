@@ -21,13 +21,10 @@ namespace form {
 // point-to-plane matches in units of sigma^-2.
 void add_normal_scatter(const PairFactor& f, const Features& map, const Pose& Xm, Eigen::Matrix3d& scatter);
 
-// Smallest over middle eigenvalue of the scatter: near 0 when a single direction rests on
-// few matches (a corridor's axis: 0.015-0.04 measured), 0.08-0.8 in streets, campus and
-// forest; 0 for an empty scatter.
-double weak_direction_ratio(const Eigen::Matrix3d& scatter);
-
-// The weak direction itself: the unit eigenvector of the scatter's smallest eigenvalue
-// (world frame), with its ratio as above.
+// The scatter's weak direction: `axis` the unit eigenvector of its smallest eigenvalue
+// (world frame); `ratio` smallest over middle eigenvalue, near 0 when a single direction
+// rests on few matches (a corridor's axis: 0.015-0.04 measured), 0.08-0.8 in streets,
+// campus and forest; 0 for an empty scatter.
 struct WeakDirection {
   Eigen::Vector3d axis = Eigen::Vector3d::UnitX();
   double ratio = 1.0;

@@ -33,19 +33,19 @@ TEST(WeakDirection, ScatterIsTheNormalsInformationInTheWorldFrame) {
   Eigen::Matrix3d s = Eigen::Matrix3d::Zero();
   add_normal_scatter(c.factor, c.map, Pose::Identity(), s);
   EXPECT_TRUE(s.isApprox(Eigen::Vector3d(2, 100, 100).asDiagonal().toDenseMatrix()));
-  EXPECT_NEAR(weak_direction_ratio(s), 0.02, 1e-12);
+  EXPECT_NEAR(weak_direction(s).ratio, 0.02, 1e-12);
   // The map scan turned 90 deg about z: its x axis is the world's y; the scatter adds up.
   Pose turned = Pose::Identity();
   turned.linear() = Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   add_normal_scatter(c.factor, c.map, turned, s);
   EXPECT_TRUE(s.isApprox(Eigen::Vector3d(102, 102, 200).asDiagonal().toDenseMatrix(), 1e-12));
-  EXPECT_NEAR(weak_direction_ratio(s), 1.0, 1e-12);
-  EXPECT_EQ(weak_direction_ratio(Eigen::Matrix3d::Zero()), 0.0);
+  EXPECT_NEAR(weak_direction(s).ratio, 1.0, 1e-12);
+  EXPECT_EQ(weak_direction(Eigen::Matrix3d::Zero()).ratio, 0.0);
   // Ground and a few trees all round: two weak directions alike, ratio 1 (the rule looks for
   // a single weak axis; the forest ATV, 0.3-0.7, gains from the tight kernel). Ground alone
   // pins no horizontal direction: 0.
-  EXPECT_NEAR(weak_direction_ratio(Eigen::Vector3d(1, 1, 50).asDiagonal().toDenseMatrix()), 1.0, 1e-12);
-  EXPECT_EQ(weak_direction_ratio(Eigen::Vector3d(0, 0, 50).asDiagonal().toDenseMatrix()), 0.0);
+  EXPECT_NEAR(weak_direction(Eigen::Vector3d(1, 1, 50).asDiagonal().toDenseMatrix()).ratio, 1.0, 1e-12);
+  EXPECT_EQ(weak_direction(Eigen::Vector3d(0, 0, 50).asDiagonal().toDenseMatrix()).ratio, 0.0);
 }
 
 TEST(WeakDirection, FloorWidensLogLinearlyBelowTheRatio) {
@@ -69,7 +69,6 @@ TEST(WeakDirection, AxisAndWeaknessOfACorridor) {
   const WeakDirection d = weak_direction(s);
   EXPECT_NEAR(std::abs(d.axis.dot(turned.linear() * Eigen::Vector3d::UnitX())), 1.0, 1e-12);
   EXPECT_NEAR(d.ratio, 0.02, 1e-12);
-  EXPECT_DOUBLE_EQ(d.ratio, weak_direction_ratio(s));
   // The ramp both rules use: none at or above the ratio, all at or below a third of it.
   EXPECT_DOUBLE_EQ(weakness(0.5, 0.1), 0.0);
   EXPECT_DOUBLE_EQ(weakness(0.1, 0.1), 0.0);
