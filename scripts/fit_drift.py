@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Fit drift models of the absolute covariances offline (README, "Covariances").
+"""Fit drift models of the absolute covariances offline (docs/measurements.md, "Covariances").
 
 Input: the file written by the NEES table with FORM_NEES_DUMP=FILE (and FORM_NEES_DRIFT=0,0,0,0,
 so that the dumped covariances are without drift). Each row: run, kind (causal/smoothed),

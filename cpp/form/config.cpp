@@ -63,7 +63,8 @@ void validate(const Config& c) {
   require(std::isfinite(c.covariance_scale) && c.covariance_scale > 0, "covariance_scale", "must be > 0");
   for (const auto& [v, name] : {std::pair{c.drift_sigma, "drift_sigma"}, std::pair{c.drift_sigma_deg, "drift_sigma_deg"},
                                 std::pair{c.drift_turn_sigma, "drift_turn_sigma"},
-                                std::pair{c.drift_turn_sigma_deg, "drift_turn_sigma_deg"}})
+                                std::pair{c.drift_turn_sigma_deg, "drift_turn_sigma_deg"},
+                                std::pair{c.drift_weak_sigma, "drift_weak_sigma"}})
     require(std::isfinite(v) && v >= 0, name, "must be >= 0 (0 = off)");
   require(c.max_lm_iterations >= 1, "max_lm_iterations", "must be >= 1");
   require(c.max_num_keyscans >= 1, "max_num_keyscans", "must be >= 1");

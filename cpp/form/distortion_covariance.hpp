@@ -2,7 +2,7 @@
 // Beyond the paper: the part of a pose's uncertainty the information matrix leaves out.
 // Each scan's residuals share one error, that of the velocity its points were deskewed
 // with, and the information treats them as independent. Measured on simulated 10 s
-// sequences (README, "Covariances"): without motion distortion the information alone is
+// sequences (docs/measurements.md, "Covariances"): without motion distortion the information alone is
 // consistent or conservative (relative-pose NEES mean 0.1-1.9 over four scenes, 6 expected);
 // with distortion it is overconfident by 1.4x (car) to 540x (ATV).
 //
@@ -14,7 +14,7 @@
 // D = diag(E[nu^2]) / 4. The same D is kept for the scan's whole time in the window: the
 // later repair of its deskew (with the chord to the next pose) leaves the error it was
 // registered with mostly in place, because the scans after it were matched to it. Measured
-// (README, "Covariances"): D / 144, the chord's own error, made the smoothed poses
+// (docs/measurements.md, "Covariances"): D / 144, the chord's own error, made the smoothed poses
 // overconfident (absolute NEES mean 24-8500 over four scenes vs 8-550 with D). A scan without
 // point times (not deskewed) gets the same D; its half-sweep offset, common to all scans,
 // is not modelled.

@@ -54,6 +54,7 @@ struct WindowScan {
   std::vector<int> point_in_map;
   Matrix6d covariance = Matrix6d::Zero();  // at the last full solve it was free in (compute_covariance)
   double path_distance = -1.0, path_turn = 0.0;  // along the run, for the drift (drift.hpp); -1: not yet
+  Eigen::Vector3d path_weak = Eigen::Vector3d::Zero();  // its weak direction for the drift (PathPose::weak)
   bool deskewed() const { return !times.empty(); }
 };
 
@@ -133,6 +134,7 @@ struct Estimator::Impl {
   // direction, the velocity hold along it and the automatic kernel scale.
   void collect_whitened_residuals(const Window& w, const std::vector<PairFactor>& fs);
   WeakDirection newest_weak_direction(const Window& w, const std::vector<PairFactor>& fs, bool motion) const;
+  Eigen::Vector3d newest_drift_weak(const Window& w) const;  // window_covariance.cpp
   void hold_weak_velocity(const WeakDirection& d, const Pose& pose, ScanMotionPrior& prior) const;
   void update_robust_scale(const Window& w, const std::vector<PairFactor>& fs, double radius, double weak_ratio);
 
@@ -187,7 +189,7 @@ struct Estimator::Impl {
         i + 1 < scans.size() && scans[i + 1].id == scans[i].id + 1 && scans[i + 1].stamp > scans[i].stamp;
     if (!has_next || !scans[i].deskewed()) return false;
     // Only sweeps whose velocity the gate estimated (fast-changing motion): where it stays
-    // shut (cars) the chord repair below was as accurate, and cheaper (measured, README).
+    // shut (cars) the chord repair below was as accurate, and cheaper (measured, docs/measurements.md).
     // The first sweep, whose velocity nothing can estimate, follows the second's decision.
     const bool first_follows = scans[i].id == 0 && scans[i + 1].velocity_estimated;
     if (!scans[i].velocity_estimated && !first_follows) return false;
@@ -230,9 +232,9 @@ struct Estimator::Impl {
   // estimated with their pose, estimate_scan_velocity) with the velocity from their
   // smoothed poses: through the previous and the next scan's poses when both are in the
   // window (velocity_through: half the noise of the chord to the next pose; measured on
-  // cars RTE_1 16-36 % lower, README), else towards the next one, else from the previous
+  // cars RTE_1 16-36 % lower, docs/measurements.md), else towards the next one, else from the previous
   // one. Older scans keep theirs: re-deskewing the whole window every scan lets poses and
-  // points chase each other and drift (measured; see the README).
+  // points chase each other and drift (measured; see the docs/measurements.md).
   void redeskew_window() {
     constexpr size_t kRepaired = 2;
     for (size_t i = scans.size() > kRepaired ? scans.size() - kRepaired : 0; i < scans.size(); ++i) {

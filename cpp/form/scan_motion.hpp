@@ -3,7 +3,7 @@
 // is measured while the sensor moves, and the velocity of the earlier sweeps predicts that
 // motion poorly when it changes quickly: on the simulator's ground truth, for handheld
 // motion the angular velocity two sweeps back is off by 0.22 rad/s RMS, worse than
-// assuming no rotation at all (0.15); ATV 0.55 against 0.36 (README, "Choices made by
+// assuming no rotation at all (0.15); ATV 0.55 against 0.36 (docs/measurements.md, "Choices made by
 // measurement"). The points tell the velocity apart from the pose, because a point
 // measured tau after the sweep start moves with d(pose) + tau d(velocity). So the newest
 // pose and its velocity are refined together against the map (the other poses held),

@@ -5,7 +5,7 @@
 // further nodes (the previous sweep's start, the one after next, ... up to
 // Config::sweep_curve_nodes), when present, raise its degree (Lagrange), which follows a
 // sensor whose velocity changes within a sweep: on the simulator's handheld and ATV motion
-// the cubic is 4x closer to the true path than constant velocity (README, deskew).
+// the cubic is 4x closer to the true path than constant velocity (docs/measurements.md, deskew).
 //
 // A curve through poses sampled once a sweep cannot follow motion faster than the sweeps
 // (an ATV's 3-4 Hz roll: through the true poses the quartic is still 0.02-0.09 deg RMS off

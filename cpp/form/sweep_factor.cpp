@@ -78,7 +78,7 @@ void linearize_sweep_pair(std::span<const Match> planar, std::span<const Match> 
   // weights at the bins' centres, a 12-column product per match instead of 48 (one bin
   // took 10 LM iterations where four take 3.4, measured on a campus walk). Eight bins: the
   // midpoint's weight (zero at both ends of the sweep) needs them, four took 10 iterations
-  // with it where eight take 3-4 (README, deskew).
+  // with it where eight take 3-4 (docs/measurements.md, deskew).
   constexpr int kRows = 96;
   Eigen::Matrix<double, kRows, 12> J;
   Matrix12d H12 = Matrix12d::Zero();

@@ -4,10 +4,10 @@
 // whose residuals are larger than the walls' (os0-128 corridor: median 0.29 against 0.057
 // sigma), so a kernel made tight for traffic turns exactly those down and the pose slides
 // along the axis (corridor seed 1: RTE_1 0.076 -> 0.195 m at floor 0.5). Where one direction
-// is weak the floor widens back to one sigma (README, "Robust matching"). The estimated
+// is weak the floor widens back to one sigma (docs/measurements.md, "Robust matching"). The estimated
 // scan velocity (Config::scan_velocity_weak_ratio): the same few matches, seen at about one
 // time in the sweep, cannot tell the velocity along that direction from the pose, so it is
-// held at its prediction there (README, deskew).
+// held at its prediction there (docs/measurements.md, deskew).
 #include <Eigen/Core>
 
 #include "form/factors.hpp"

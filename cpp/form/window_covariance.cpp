@@ -1,10 +1,34 @@
-// The covariances of the window after the full solve (beyond the paper; README,
+// The covariances of the window after the full solve (beyond the paper; docs/measurements.md,
 // "Covariances"): calibrated information, the distortion consider term, the held pose.
+#include <cmath>
+
 #include "form/distortion_covariance.hpp"
 #include "form/drift.hpp"
 #include "form/estimator_impl.hpp"
 
 namespace form {
+
+namespace {
+// The ratio (weak_direction.hpp) below which the drift counts a direction as weak: the
+// robust floor's default; fully weak at a third of it (a corridor's axis: 0.015-0.04).
+constexpr double kDriftWeakRatio = 0.1;
+}  // namespace
+
+// PathPose::weak of the newest scan: the weak direction of its matches at the solved poses,
+// in its sensor axes, times sqrt(weakness).
+Eigen::Vector3d Estimator::Impl::newest_drift_weak(const Window& w) const {
+  if (config.drift_weak_sigma <= 0.0) return Eigen::Vector3d::Zero();
+  Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
+  for (const PairFactor& f : matches.factors) {
+    const int m = w.slot(f.map_scan);
+    if (w.slot(f.query_scan) < 0 || m < 0) continue;
+    add_normal_scatter(f, *w.features[static_cast<size_t>(m)], w.poses[static_cast<size_t>(m)], scatter);
+  }
+  const WeakDirection d = weak_direction(scatter);
+  const double a = weakness(d.ratio, kDriftWeakRatio);
+  if (a <= 0.0) return Eigen::Vector3d::Zero();
+  return std::sqrt(a) * (w.poses.back().linear().transpose() * d.axis);
+}
 
 // Covariances of the full solve's solution from its last linearization H (every factor
 // and prior; at most one converged step, < 1e-6 relative cost decrease, from the solution:
@@ -43,7 +67,7 @@ void Estimator::Impl::update_covariance(const DenseSystem& sys, const Window& w,
     for (const LinearTerm* t : priors) remove_information(w, *t, F);
     // Variance of unit weight: the match information assumes feature_sigma; the robust
     // spread (1.4826 MAD) of the newest scan's whitened planar residuals says how large
-    // they are (measured: without it a car drive's NEES is 1.0-1.7, with it 4-6; README).
+    // they are (measured: without it a car drive's NEES is 1.0-1.7, with it 4-6; docs/measurements.md).
     collect_whitened_residuals(w, matches.factors);
     const double spread = robust_planar.size() >= 10 ? robust_spread(robust_planar, 1) : 0.0;
     const double k = spread > 0 ? 1.0 / (spread * spread) : 1.0;
@@ -51,13 +75,13 @@ void Estimator::Impl::update_covariance(const DenseSystem& sys, const Window& w,
     F *= k;
     // Scans deskewed with the previous sweeps' velocity: the lagged model; scans whose
     // velocity was estimated (estimate_scan_velocity): its error as checked against the
-    // chords (measured, README: the lagged model there was conservative, rel1 NEES 1.0-3.6;
+    // chords (measured, docs/measurements.md: the lagged model there was conservative, rel1 NEES 1.0-3.6;
     // the estimate's own posterior treats the residuals as independent, like the
     // information, and was overconfident 10x-500x).
     // The velocity changes read from the smoothed poses and from the poses the ICP loops
     // registered, the larger per component: the smoothed ones are smoother than the sweeps
     // were deskewed with on car drives (more so with the velocity prior), the registered
-    // ones read less on some ATV scans. Measured, README.
+    // ones read less on some ATV scans. Measured, docs/measurements.md.
     const Matrix6d lagged = distortion_covariance(motion_history(scans.size()))
                                 .cwiseMax(distortion_covariance(registered_history(scans.size())));
     std::vector<Vector6d> checks;
@@ -70,7 +94,14 @@ void Estimator::Impl::update_covariance(const DenseSystem& sys, const Window& w,
     // 1.6, ATV 11.8 with none; 1.0 / 9.0 with the estimate's D: conservative 6x on handheld).
     for (int s : slots) {
       const WindowScan& x = scans[static_cast<size_t>(s)];
-      D.push_back(x.joint ? Matrix6d::Zero() : x.velocity_estimated ? estimated : lagged);
+      // Only while it is linked: a sweep past the newest joint_deskew_sweeps keeps the
+      // keypoints of its last solve, whose deskew error is then as fixed as any other's.
+      // Measured (README, "Covariances"): with D = 0 there the smoothed poses' absolute NEES
+      // without drift was 14-12400, with the estimate's D 0.3-890; a quarter of the
+      // relative covariance to the next pose at its last linked solve (its motion's error)
+      // left them at 6-1460.
+      const bool solved_with_poses = x.joint && linked(static_cast<size_t>(s));
+      D.push_back(solved_with_poses ? Matrix6d::Zero() : x.velocity_estimated ? estimated : lagged);
     }
     conditional = WindowCovariance(select(Hs), select(F), std::move(D), ids, config.covariance_scale);
   }
@@ -91,8 +122,9 @@ void Estimator::Impl::update_covariance(const DenseSystem& sys, const Window& w,
       const PathPose p = s == 0 ? PathPose{w.poses[s]} : path_step(path[s - 1], w.poses[s]);
       x.path_distance = p.distance;
       x.path_turn = p.turn;
+      x.path_weak = newest_drift_weak(w);
     }
-    path[s] = {w.poses[s], x.path_distance, x.path_turn};
+    path[s] = {w.poses[s], x.path_distance, x.path_turn, x.path_weak};
   }
   // No drift without a held pose (the first scan; disable_smoothing, whose covariance is
   // conditional on the fixed poses) or with the information alone.

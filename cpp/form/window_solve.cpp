@@ -55,7 +55,7 @@ LinearTerm Estimator::Impl::prediction_prior(int k, const Pose& predicted) const
 // with), uncertain by the window's RMS velocity change per sweep (distortion_covariance.hpp).
 // Measured against twice that (the two sweeps between the chord and the newest sweep):
 // as good on handheld and ATV motion, and it keeps the corridor's unobservable axis and
-// sparse sensors from following noise (corridor RTE_1 0.25 -> 0.08 m, README).
+// sparse sensors from following noise (corridor RTE_1 0.25 -> 0.08 m, docs/measurements.md).
 ScanMotionPrior Estimator::Impl::scan_motion_prior() const {
   ScanMotionPrior p;
   const WindowScan& s = scans.back();
@@ -102,7 +102,7 @@ Vector6d Estimator::Impl::velocity_change_sigma(size_t n, double T) const {
 // Whether the newest scan's velocity is worth estimating: only when the angular velocity
 // changes quickly (the prior's RMS change per sweep over Config::scan_velocity_gate_deg).
 // Where it does not (cars) the previous sweeps' velocity, repaired with the chord to the
-// next pose, is better than the scan's own estimate (measured, README: deskew).
+// next pose, is better than the scan's own estimate (measured, docs/measurements.md: deskew).
 bool Estimator::Impl::velocity_gate_open(const Vector6d& velocity_sigma) const {
   return velocity_sigma.head<3>().norm() > config.scan_velocity_gate_deg * std::numbers::pi / 180.0;
 }
@@ -113,7 +113,7 @@ bool Estimator::Impl::velocity_gate_open(const Vector6d& velocity_sigma) const {
 // within one grows with how fast the velocity changes), times (T / 0.1 s)^2 for a sweep of
 // T seconds: the scale is the one at 10 Hz, and what the curve misses grows two powers of T
 // faster than that change (measured against a fixed scale: 5 Hz, 8 walks and rides, RTE_1
-// x0.863, RTE_30 x0.867; 20 Hz x0.964, RTE_30 x1.082; README). Returns whether any is.
+// x0.863, RTE_30 x0.867; 20 Hz x0.964, RTE_30 x1.082; docs/measurements.md). Returns whether any is.
 bool Estimator::Impl::free_midpoints(Window& w) const {
   if (config.sweep_midpoint_scale <= 0 || w.links.empty() || config.disable_smoothing) return false;
   const Vector6d var = velocity_change_variance(motion_history(w.poses));
@@ -302,7 +302,7 @@ void Estimator::Impl::optimize(int k) {
   // Budget: a first iteration predicted to end past the deadline is not started (the window
   // is solved with this scan's matches at the next scan), but never on two scans in a row,
   // so the poses are smoothed at least every other scan. While the window grows the first
-  // iteration alone outgrew a VLP-16's budget (measured: 2.5-5.4 ms of 8.2, README).
+  // iteration alone outgrew a VLP-16's budget (measured: 2.5-5.4 ms of 8.2, docs/measurements.md).
   const double predicted_ms = lm_first_matches > 0 ? lm_first_ms * static_cast<double>(num_matches) /
                                                          static_cast<double>(lm_first_matches)
                                                    : 0.0;

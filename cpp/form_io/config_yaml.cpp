@@ -72,6 +72,8 @@ const std::vector<Param>& params() {
       {"drift_sigma_deg", &Config::drift_sigma_deg, "rotation drift sigma after 1 m travelled [deg]"},
       {"drift_turn_sigma", &Config::drift_turn_sigma, "position drift sigma after 1 rad turned [m]"},
       {"drift_turn_sigma_deg", &Config::drift_turn_sigma_deg, "rotation drift sigma after 1 rad turned [deg]"},
+      {"drift_weak_sigma", &Config::drift_weak_sigma,
+       "position drift sigma after 1 m travelled along a direction the matches leave weak [m]"},
       {"max_num_keyscans", &Config::max_num_keyscans, "N_key: maximum keyscans in the window"},
       {"max_num_recent_scans", &Config::max_num_recent_scans, "N_recent: recent scans in the window"},
       {"max_steps_unused_keyscan", &Config::max_steps_unused_keyscan, "N_marg: steps a keyscan may go unmatched before it is marginalized"},

@@ -18,7 +18,7 @@ namespace {
   X(radius) X(min_points) X(upstream_point_selection) X(normal_search_columns) X(normal_adjacent_reach) X(deskew) X(estimate_scan_velocity) X(joint_deskew) X(sweep_curve_nodes) X(joint_deskew_sweeps) X(sweep_midpoint_scale) X(scan_velocity_gate_deg) X(scan_velocity_weak_ratio) X(scan_motion_history) X(min_range) \
   X(max_range) X(max_dist_matching) X(new_pose_threshold) X(max_num_rematches) X(disable_smoothing)            \
   X(feature_sigma) X(point_sigma) X(first_pose_sigma) X(prediction_sigma) X(prediction_sigma_deg)          \
-  X(max_lm_iterations) X(velocity_prior_scale) X(robust_kernel) X(robust_scale) X(robust_scale_floor) X(robust_outlier_fraction) X(robust_weak_ratio) X(compute_covariance) X(calibrated_covariance) X(covariance_scale) X(drift_sigma) X(drift_sigma_deg) X(drift_turn_sigma) X(drift_turn_sigma_deg)                                            \
+  X(max_lm_iterations) X(velocity_prior_scale) X(robust_kernel) X(robust_scale) X(robust_scale_floor) X(robust_outlier_fraction) X(robust_weak_ratio) X(compute_covariance) X(calibrated_covariance) X(covariance_scale) X(drift_sigma) X(drift_sigma_deg) X(drift_turn_sigma) X(drift_turn_sigma_deg) X(drift_weak_sigma)                                            \
   X(max_num_keyscans)  \
   X(max_num_recent_scans)                                                                                    \
   X(max_steps_unused_keyscan) X(keyscan_match_ratio) X(min_dist_map) X(num_threads)           \

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
+#include <cmath>
 #include <numbers>
 
 #include "form/config.hpp"
@@ -82,13 +83,37 @@ TEST(Drift, UsesThePathNotTheChord) {
   EXPECT_EQ(drift_step(0.0, 0.0, r), Matrix6d::Zero());  // standing still adds nothing
 }
 
+// Along a weak direction: a step of 2 m ending at a scan whose weak axis is y (sensor axes),
+// half weak (|w|^2 = 0.5), adds s_w^2 x 2 x 0.5 to the y position variance and nothing else;
+// the next straight step, with nothing weak, carries it unchanged.
+TEST(Drift, AWeakDirectionGrowsWithTheDistanceAlongItsAxisOnly) {
+  DriftRates r;
+  r.weak_position = 0.1;
+  PathPose a{translation(0, 0, 0), 0.0, 0.0}, b{translation(2, 0, 0), 2.0, 0.0}, c{translation(3, 0, 0), 3.0, 0.0};
+  b.weak = std::sqrt(0.5) * Eigen::Vector3d::UnitY();
+  const std::vector<Matrix6d> Q = drift_along({a, b, c}, r);
+  Matrix6d expected = Matrix6d::Zero();
+  expected(4, 4) = 0.01 * 2.0 * 0.5;
+  EXPECT_TRUE(Q[1].isApprox(expected, 1e-12)) << Q[1];
+  EXPECT_TRUE(Q[2].isApprox(expected, 1e-12)) << Q[2];
+  EXPECT_FALSE(r.zero());
+  // A weak axis turned with the sensor: the variance lies along it in the sensor axes.
+  const Eigen::Vector3d w = Eigen::Vector3d(1, 1, 0).normalized();
+  const Matrix6d S = drift_step(4.0, 0.0, r, w);
+  EXPECT_NEAR(S(3, 3), 0.01 * 4.0 * 0.5, 1e-15);
+  EXPECT_NEAR(S(3, 4), 0.01 * 4.0 * 0.5, 1e-15);
+  EXPECT_NEAR((S.topLeftCorner<3, 3>().norm()), 0.0, 1e-15);
+}
+
 TEST(Drift, RatesFromTheConfig) {
   Config c;
   c.drift_sigma = 0.2;
   c.drift_sigma_deg = 1.0;
   c.drift_turn_sigma = 0.3;
   c.drift_turn_sigma_deg = 2.0;
+  c.drift_weak_sigma = 0.4;
   const DriftRates r = drift_rates(c);
+  EXPECT_EQ(r.weak_position, 0.4);
   EXPECT_EQ(r.position, 0.2);
   EXPECT_NEAR(r.rotation, std::numbers::pi / 180.0, 1e-15);
   EXPECT_EQ(r.turn_position, 0.3);
@@ -106,7 +131,7 @@ TEST(Drift, OnlyTheAbsoluteCovariancesGrow) {
   Config off;
   off.compute_covariance = true;
   off.num_threads = 1;
-  off.drift_turn_sigma = off.drift_turn_sigma_deg = 0.0;
+  off.drift_turn_sigma = off.drift_turn_sigma_deg = off.drift_weak_sigma = 0.0;
   Config on = off;
   on.drift_sigma = 0.05;
   on.drift_sigma_deg = 0.1;

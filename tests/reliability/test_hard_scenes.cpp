@@ -35,7 +35,7 @@ TEST(HardScenes, LongCorridor) {
   report("corridor", e);
   EXPECT_EQ(e.rejected, 0);
   // Degenerate along the axis: loose bound. Measured max error 0.98 m with the defaults;
-  // without the prediction prior (prediction_sigma = 0) the pose slides: 9.2 m (README,
+  // without the prediction prior (prediction_sigma = 0) the pose slides: 9.2 m (docs/measurements.md,
   // "Choices made by measurement").
   EXPECT_LT(e.max_translation, 0.15 * e.path_length + 0.3);
 }

@@ -152,17 +152,18 @@ void print(const std::string& name, const Nees& n) {
 }
 
 // Consistency on three motions. A consistent estimate has relative-pose NEES ~
-// chi-square(6), mean 6. Measured with the defaults (10 s, 3 seeds, four scenes; README):
-// rel1 mean 0.6-9.1, rel5 0.7-65 (the corridor's degenerate direction); here (5 s): rel1
-// 1.2 / 1.0 / 2.5, rel5 3.2 / 1.0 / 2.0 (car / handheld / ATV). The car's rel1 is
-// conservative since the velocity prior (default) smooths its steps while the distortion
-// term keeps the registered poses' jitter; the walk's since the second scan's velocity is
-// estimated (2026-12-13: its start is 2x more accurate, the calibration terms unchanged;
-// seeds 1-4 rel1 1.1 / 4.1 / 0.9 / 3.4). Over ~50 correlated scans the test allows 6 / 8 to
-// 6 x 3 for rel1 and 6 / 8 to 6 x 4 for rel5 (conservative is the safe side for fusion): the
-// deskew errors of consecutive ATV sweeps are correlated, which the per-scan distortion term
-// ignores. The information alone (calibrated_covariance off) is 50x overconfident on the ATV
-// (outside the band); on the walk it is now about right (rel1 5.8).
+// chi-square(6), mean 6. Measured with the defaults (10 s, 3 seeds, four scenes; README,
+// "Covariances", 2026-12-14): rel1 mean 0.75-11.6, rel5 0.37-28 (the corridor's degenerate
+// direction the high end); here (5 s): rel1 1.7 / 1.2 / 2.7, rel5 4.3 / 0.45 / 0.75 (car /
+// handheld / ATV). The car's rel1 is conservative since the velocity prior (default)
+// smooths its steps while the distortion term keeps the registered poses' jitter. The
+// walk's and the ride's rel5 are conservative since the sweeps that leave the joint deskew
+// keep their estimate's deskew error (2026-12-14: 1.0 / 2.0 before): the absolute poses need
+// it (their NEES without drift 14-1460 -> 0.3-13), but the scans after such a sweep were
+// matched to it and share its error, which independent offsets do not say. Over ~50
+// correlated scans the test allows 6 / 8 to 6 x 3 for rel1 and 6 / 16 to 6 x 4 for rel5
+// (conservative is the safe side for fusion). The information alone (calibrated_covariance
+// off) is overconfident on the ATV (rel1 33, outside the band).
 struct Case {
   const char *scene, *sensor, *motion;
 };
@@ -179,7 +180,7 @@ TEST_P(Consistency, RelativePoseNeesHasTheChiSquareMean) {
   ASSERT_GT(n.rel1.v.size(), 45u);
   EXPECT_GT(n.rel1.mean(), 6.0 / 8);
   EXPECT_LT(n.rel1.mean(), 6.0 * 3);
-  EXPECT_GT(n.rel5.mean(), 6.0 / 8);
+  EXPECT_GT(n.rel5.mean(), 6.0 / 16);
   EXPECT_LT(n.rel5.mean(), 6.0 * 4);
   if (std::string(k.motion) == "atv") {
     Config raw = c;
@@ -197,16 +198,13 @@ INSTANTIATE_TEST_SUITE_P(Motions, Consistency,
 
 // Absolute poses against ground truth with the drift model (drift.hpp, defaults). Without
 // it the absolute covariance only composes the per-scan information and is overconfident
-// where small systematic errors add up. Measured (5 s): corridor/os0-128/handheld seed 1
-// (its degenerate axis): causal mean 3.1 with drift, 168 without (seeds 2-4 1.3 / 1.1 / 1.1
-// and 69 / 26 / 15). The campus walk needed it while its start tilted every pose (causal
-// 6.6 with, 24.2 without); since the second scan's velocity is estimated (2026-12-13) it is
-// 0.2 with and 1.0 without, conservative either way. The band is 6 / 4 to 6 x 2.5 (smoothed
-// 6 / 12 to 6 x 2.5). The
-// VLP-16 car drifts much less since more of its features have normals
-// (normal_adjacent_reach, 2026-12-13): causal mean with / without the model seeds 2-5 2.0 / 5.6, 1.45 / 3.7, 2.5 / 6.6, 2.4 / 6.7 (before, seed 2 11.4 / 21.6).
-// The model, fitted on the earlier runs, is conservative there now; the case (seed 4)
-// asserts it stays in the band and lowers the NEES at least 1.5x, not that it is needed.
+// where a small systematic error adds up: along a corridor's axis, which the matches leave
+// weak. Measured (5 s): corridor/os0-128/handheld seed 1 causal mean 1.58 with the model
+// (smoothed 0.24), 164 without (10 s, seeds 1-5: 2.2 / 4.0 / 2.5 / 4.2 / 3.5 with). Elsewhere the defaults add nothing (no weak direction; since the sweeps that
+// leave the joint deskew keep their deskew error, 2026-12-14, the absolute covariances of
+// car, walk and ride are consistent without any drift: 10 s, 3 seeds, causal 0.9-13): the
+// VLP-16 car's seed 4 stays in the band, unchanged by the model (7.83 either way). The band
+// is 6 / 6 to 6 x 2.5 (smoothed 6 / 40 to 6 x 2.5; conservative is the safe side for fusion).
 struct AbsCase {
   const char *scene, *sensor, *motion;
   unsigned seed;
@@ -224,19 +222,21 @@ TEST_P(AbsoluteConsistency, AbsolutePoseNeesWithDriftHasTheChiSquareMean) {
   const Nees n = measure(o, c);
   print(name, n);
   ASSERT_GT(n.causal.v.size(), 45u);
-  EXPECT_GT(n.causal.mean(), 6.0 / 4);
+  EXPECT_GT(n.causal.mean(), 6.0 / 6);
   EXPECT_LT(n.causal.mean(), 6.0 * 2.5);
-  // Smoothed poses are more accurate under the same drift model: conservative. Since the
-  // tighter robust floor (2026-12-14) the VLP-16 car's smoothed mean is 0.70 (0.8 before).
-  EXPECT_GT(n.smoothed.mean(), 6.0 / 4 / 3);
+  // Smoothed poses are more accurate under the same drift model: conservative (the
+  // corridor's 0.24 over 5 s, 0.7-1.2 over 10 s).
+  EXPECT_GT(n.smoothed.mean(), 6.0 / 40);
   EXPECT_LT(n.smoothed.mean(), 6.0 * 2.5);
   Config none = c;
-  none.drift_sigma = none.drift_sigma_deg = none.drift_turn_sigma = none.drift_turn_sigma_deg = 0.0;
+  none.drift_sigma = none.drift_sigma_deg = none.drift_turn_sigma = none.drift_turn_sigma_deg = none.drift_weak_sigma = 0.0;
   const Nees r = measure(o, none);
   print(name + " no drift", r);
-  EXPECT_GT(r.causal.mean(), 1.5 * n.causal.mean());
   if (k.overconfident_without_drift) {
+    EXPECT_GT(r.causal.mean(), 1.5 * n.causal.mean());
     EXPECT_GT(r.causal.mean(), 6.0 * 2.5);
+  } else {
+    EXPECT_NEAR(r.causal.mean(), n.causal.mean(), 0.05 * n.causal.mean());
   }
   // The relative covariances do not change (the drift is in the absolute ones only).
   EXPECT_DOUBLE_EQ(r.rel1.mean(), n.rel1.mean());
@@ -248,7 +248,7 @@ INSTANTIATE_TEST_SUITE_P(Motions, AbsoluteConsistency,
                                            AbsCase{"corridor", "os0-128", "handheld", 1, true}),
                          [](const auto& info) { return std::string(info.param.motion); });
 
-// The measurement behind the README table (slow: run with --gtest_also_run_disabled_tests).
+// The measurement behind the docs/measurements.md table (slow: run with --gtest_also_run_disabled_tests).
 TEST(CovarianceConsistency, DISABLED_Table) {
   Config c;
   c.compute_covariance = true;
@@ -259,6 +259,8 @@ TEST(CovarianceConsistency, DISABLED_Table) {
                     &c.drift_turn_sigma_deg) != 4)
       FAIL() << "FORM_NEES_DRIFT: four comma-separated numbers";
   }
+  // FORM_NEES_WEAK: Config::drift_weak_sigma.
+  if (const char* v = std::getenv("FORM_NEES_WEAK")) c.drift_weak_sigma = std::atof(v);
   // FORM_NEES_VELOCITY_PRIOR: Config::velocity_prior_scale.
   if (const char* v = std::getenv("FORM_NEES_VELOCITY_PRIOR")) c.velocity_prior_scale = std::atof(v);
   const double d = std::getenv("FORM_NEES_DURATION") ? std::atof(std::getenv("FORM_NEES_DURATION")) : 10.0;

@@ -1,5 +1,5 @@
 // Robust matching end to end: a short drive among moving cars and pedestrians with extra
-// outliers. Bounds are set from measurement (README, "Robust matching").
+// outliers. Bounds are set from measurement (docs/measurements.md, "Robust matching").
 #include <gtest/gtest.h>
 
 #include <algorithm>

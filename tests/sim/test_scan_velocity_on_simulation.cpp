@@ -1,6 +1,6 @@
 // estimate_scan_velocity on a simulated handheld walk (OS1-64): the newest scan's velocity
 // from its own distortion instead of the previous sweeps' makes the smoothed trajectory
-// more accurate (measured 10 s, 3 seeds: smoothed RTE_1 2.6-3.5x lower; README). Its gate
+// more accurate (measured 10 s, 3 seeds: smoothed RTE_1 2.6-3.5x lower; docs/measurements.md). Its gate
 // (scan_velocity_gate) keeps the previous sweeps' velocity where it is good: a car.
 #include <gtest/gtest.h>
 
@@ -136,7 +136,7 @@ TEST(ScanVelocityOnSimulation, ACarsSecondScanKeepsItsStart) {
 // Without the gate a car's velocity is estimated too, and since the second scan's velocity
 // and the cubic curve (scan_motion_history 2) that is more accurate there as well, at 1.6x
 // the time (10 s, 10 cars at robust_scale_floor 0.25: smoothed RTE_1 x0.63, causal x0.52;
-// README). Here, scan to scan: 0.0014 against 0.0026 m (over the first 3 s even, 0.0014 / 0.0013).
+// docs/measurements.md). Here, scan to scan: 0.0014 against 0.0026 m (over the first 3 s even, 0.0014 / 0.0013).
 TEST(ScanVelocityOnSimulation, WithoutTheGateACarsVelocityIsEstimated) {
   const sim::Simulator s(sim::sim_case("urban", "hdl64", "car", 10.0));
   Config c;
@@ -171,7 +171,7 @@ TEST(ScanVelocityOnSimulation, GateKeepsTheCarsPrediction) {
 // velocity from the pose (the axis rests on a door frame or the far end, seen at about one
 // time in the sweep). Without the hold, a 5 Hz walk's third scan estimated -2.6 m/s along
 // the axis (the truth +1.3): deskewed with it, it pulled the next pose a sweep short and the
-// run away (10 s: RTE_1 1.85 m, 0.015 with the hold; README, deskew).
+// run away (10 s: RTE_1 1.85 m, 0.015 with the hold; docs/measurements.md, deskew).
 TEST(ScanVelocityOnSimulation, CorridorAxisKeepsThePredictedVelocity) {
   sim::SimOptions o = sim::sim_case("corridor", "os0-128", "handheld", 5.0, 2);
   o.rate_hz = 5.0;
@@ -189,7 +189,7 @@ TEST(ScanVelocityOnSimulation, CorridorAxisKeepsThePredictedVelocity) {
 
 // joint_deskew (default): the sweeps whose velocity the gate estimates are then deskewed in
 // the smoother, along the curve through the window poses (measured 10 s, campus seeds 1-3:
-// smoothed RTE_1 1.9-2.4x lower than with the estimate alone; README).
+// smoothed RTE_1 1.9-2.4x lower than with the estimate alone; docs/measurements.md).
 // Scan-to-scan errors with the defaults and with joint_deskew off.
 std::pair<double, double> joint_on_off(const sim::Simulator& s) {
   Config on;
@@ -229,7 +229,7 @@ TEST(JointDeskewOnSimulation, HigherCurveOrdersFollowTheWalk) {
 // Config::joint_deskew_sweeps (default 4): only the newest sweeps are deskewed in the full
 // solve, the older ones keep their last keypoints; 0 re-deskews every sweep whose next scan
 // is in the window (14 at most on this walk). Measured on the 16 walks and ATV rides of the
-// README, 10 s (2026-12-13): 4 against 0, RTE_1 x1.01, RTE_30 x0.47 (the rides), 0.6x the time
+// docs/measurements.md, 10 s (2026-12-13): 4 against 0, RTE_1 x1.01, RTE_30 x0.47 (the rides), 0.6x the time
 // a scan; on the walks alone re-deskewing every sweep is more accurate (campus/os1-64 RTE_1
 // 0.73-0.83x), as here (0.0024 against 0.0020 m): the bound is what 4 may lose on a walk.
 TEST(JointDeskewOnSimulation, OnlyTheNewestSweepsAreRedeskewed) {
