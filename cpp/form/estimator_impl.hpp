@@ -134,7 +134,6 @@ struct Estimator::Impl {
   // direction, the velocity hold along it and the automatic kernel scale.
   void collect_whitened_residuals(const Window& w, const std::vector<PairFactor>& fs);
   WeakDirection newest_weak_direction(const Window& w, const std::vector<PairFactor>& fs, bool motion) const;
-  Eigen::Vector3d newest_drift_weak(const Window& w) const;  // window_covariance.cpp
   void hold_weak_velocity(const WeakDirection& d, const Pose& pose, ScanMotionPrior& prior) const;
   void update_robust_scale(const Window& w, const std::vector<PairFactor>& fs, double radius, double weak_ratio);
 

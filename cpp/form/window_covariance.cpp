@@ -9,26 +9,61 @@
 namespace form {
 
 namespace {
-// The ratio (weak_direction.hpp) below which the drift counts a direction as weak: the
-// robust floor's default; fully weak at a third of it (a corridor's axis: 0.015-0.04).
-constexpr double kDriftWeakRatio = 0.1;
-}  // namespace
+// The ratio (weak_direction.hpp) below which a direction counts as weak for the covariance:
+// the robust floor's default; fully weak at a third of it (a corridor's axis: 0.015-0.04).
+constexpr double kWeakRatio = 0.1;
 
-// PathPose::weak of the newest scan: the weak direction of its matches at the solved poses,
-// in its sensor axes, times sqrt(weakness).
-Eigen::Vector3d Estimator::Impl::newest_drift_weak(const Window& w) const {
-  if (config.drift_weak_sigma <= 0.0) return Eigen::Vector3d::Zero();
+// The weak direction of the newest matches' normals at the solved poses.
+WeakDirection matched_weak_direction(const Window& w, const std::vector<PairFactor>& fs) {
   Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
-  for (const PairFactor& f : matches.factors) {
+  for (const PairFactor& f : fs) {
     const int m = w.slot(f.map_scan);
     if (w.slot(f.query_scan) < 0 || m < 0) continue;
     add_normal_scatter(f, *w.features[static_cast<size_t>(m)], w.poses[static_cast<size_t>(m)], scatter);
   }
-  const WeakDirection d = weak_direction(scatter);
-  const double a = weakness(d.ratio, kDriftWeakRatio);
-  if (a <= 0.0) return Eigen::Vector3d::Zero();
-  return std::sqrt(a) * (w.poses.back().linear().transpose() * d.axis);
+  return weak_direction(scatter);
 }
+
+// The robust spread of the whitened point-to-plane residuals of the matches in `fs` whose
+// map normal (world) lies within 45 deg of `axis`; 0 with fewer than 10 of them.
+double axis_spread(const Window& w, const std::vector<PairFactor>& fs, const Eigen::Vector3d& axis, double sigma) {
+  std::vector<double> r;
+  for (const PairFactor& f : fs) {
+    const int q = w.slot(f.query_scan), m = w.slot(f.map_scan);
+    if (q < 0 || m < 0) continue;
+    const Features &query = *w.features[static_cast<size_t>(q)], &map = *w.features[static_cast<size_t>(m)];
+    const Pose &Xq = w.poses[static_cast<size_t>(q)], &Xm = w.poses[static_cast<size_t>(m)];
+    for (const Match& x : f.planar) {
+      const double c = axis.dot(Xm.linear() * map.planar_normals[x.map]);
+      if (c * c < 0.5) continue;
+      r.push_back(std::abs(planar_residual(Xq, Xm, query.planar_points[x.query], map.planar_points[x.map],
+                                           map.planar_normals[x.map])) /
+                  sigma);
+    }
+  }
+  return r.size() >= 10 ? robust_spread(r, 1) : 0.0;
+}
+
+// PathPose::weak of the newest scan (pose `newest`): the weak axis in its sensor axes times
+// sqrt(weakness); zero where no direction is weak.
+Eigen::Vector3d drift_weak(const WeakDirection& d, const Pose& newest) {
+  const double a = weakness(d.ratio, kWeakRatio);
+  if (a <= 0.0) return Eigen::Vector3d::Zero();
+  return std::sqrt(a) * (newest.linear().transpose() * d.axis);
+}
+
+// F <- T F T with T = I + (c - 1) u u^T on each pose's position block, u = `axis` in that
+// pose's sensor axes: the information along the axis times c^2, its cross terms times c.
+void scale_along(Eigen::MatrixXd& F, const Window& w, const Eigen::Vector3d& axis, double c) {
+  for (size_t s = 0; s < w.poses.size(); ++s) {
+    const Eigen::Vector3d u = w.poses[s].linear().transpose() * axis;
+    const Eigen::Matrix3d M = Eigen::Matrix3d::Identity() + (c - 1.0) * u * u.transpose();
+    const Eigen::Index at = 6 * static_cast<Eigen::Index>(s) + 3;
+    F.middleCols<3>(at) = (F.middleCols<3>(at) * M).eval();
+    F.middleRows<3>(at) = (M * F.middleRows<3>(at)).eval();
+  }
+}
+}  // namespace
 
 // Covariances of the full solve's solution from its last linearization H (every factor
 // and prior; at most one converged step, < 1e-6 relative cost decrease, from the solution:
@@ -58,6 +93,7 @@ void Estimator::Impl::update_covariance(const DenseSystem& sys, const Window& w,
     return out;
   };
   const Eigen::MatrixXd H = select(sys.H);
+  const WeakDirection weak = matched_weak_direction(w, matches.factors);
   WindowCovariance conditional;
   if (!config.calibrated_covariance) {
     conditional = WindowCovariance(H, ids, config.covariance_scale);
@@ -71,8 +107,18 @@ void Estimator::Impl::update_covariance(const DenseSystem& sys, const Window& w,
     collect_whitened_residuals(w, matches.factors);
     const double spread = robust_planar.size() >= 10 ? robust_spread(robust_planar, 1) : 0.0;
     const double k = spread > 0 ? 1.0 / (spread * spread) : 1.0;
-    const Eigen::MatrixXd Hs = sys.H + (k - 1.0) * F;  // the priors, plus F rescaled
-    F *= k;
+    // Along a weak direction the information rests on the few matches facing it, whose
+    // residuals are larger than the rest (os0-128 corridor: median 0.29 against 0.057 sigma):
+    // their own spread is the variance of unit weight there (only ever widening it; weighted
+    // by how weak the direction is). Measured: README, "Covariances".
+    Eigen::MatrixXd Fs = k * F;
+    const double a = weakness(weak.ratio, kWeakRatio);
+    if (a > 0.0 && spread > 0.0) {
+      const double s_axis = axis_spread(w, matches.factors, weak.axis, config.feature_sigma);
+      if (s_axis > spread) scale_along(Fs, w, weak.axis, std::pow(spread / s_axis, a));
+    }
+    const Eigen::MatrixXd Hs = sys.H - F + Fs;  // the priors, plus F rescaled
+    F = std::move(Fs);
     // Scans deskewed with the previous sweeps' velocity: the lagged model; scans whose
     // velocity was estimated (estimate_scan_velocity): its error as checked against the
     // chords (measured, docs/measurements.md: the lagged model there was conservative, rel1 NEES 1.0-3.6;
@@ -122,7 +168,7 @@ void Estimator::Impl::update_covariance(const DenseSystem& sys, const Window& w,
       const PathPose p = s == 0 ? PathPose{w.poses[s]} : path_step(path[s - 1], w.poses[s]);
       x.path_distance = p.distance;
       x.path_turn = p.turn;
-      x.path_weak = newest_drift_weak(w);
+      x.path_weak = config.drift_weak_sigma > 0.0 ? drift_weak(weak, w.poses[s]) : Eigen::Vector3d::Zero();
     }
     path[s] = {w.poses[s], x.path_distance, x.path_turn, x.path_weak};
   }

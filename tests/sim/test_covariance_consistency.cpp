@@ -200,8 +200,9 @@ INSTANTIATE_TEST_SUITE_P(Motions, Consistency,
 // it the absolute covariance only composes the per-scan information and is overconfident
 // where a small systematic error adds up: along a corridor's axis, which the matches leave
 // weak. Measured (5 s): corridor/os0-128/handheld seed 1 causal mean 1.58 with the model
-// (smoothed 0.24), 164 without (10 s, seeds 1-5: 2.2 / 4.0 / 2.5 / 4.2 / 3.5 with). Elsewhere the defaults add nothing (no weak direction; since the sweeps that
-// leave the joint deskew keep their deskew error, 2026-12-14, the absolute covariances of
+// (smoothed 0.24), 122 without (10 s, seeds 1-5: 2.2 / 4.0 / 2.5 / 4.2 / 3.5 with).
+// Elsewhere the defaults add nothing (no weak direction; since the sweeps that leave the
+// joint deskew keep their deskew error, 2026-12-14, the absolute covariances of
 // car, walk and ride are consistent without any drift: 10 s, 3 seeds, causal 0.9-13): the
 // VLP-16 car's seed 4 stays in the band, unchanged by the model (7.83 either way). The band
 // is 6 / 6 to 6 x 2.5 (smoothed 6 / 40 to 6 x 2.5; conservative is the safe side for fusion).
@@ -238,7 +239,11 @@ TEST_P(AbsoluteConsistency, AbsolutePoseNeesWithDriftHasTheChiSquareMean) {
   } else {
     EXPECT_NEAR(r.causal.mean(), n.causal.mean(), 0.05 * n.causal.mean());
   }
-  // The relative covariances do not change (the drift is in the absolute ones only).
+  // The relative covariances are within the relative band in the corridor too (its axis's
+  // information rescaled by the spread of the matches facing it: 5 s seed 1, rel1 / rel5 3.3 /
+  // 3.9, 4.5 / 4.9 without), and the drift does not change them (absolute ones only).
+  EXPECT_LT(n.rel1.mean(), 6.0 * 3);
+  EXPECT_LT(n.rel5.mean(), 6.0 * 4);
   EXPECT_DOUBLE_EQ(r.rel1.mean(), n.rel1.mean());
   EXPECT_DOUBLE_EQ(r.rel5.mean(), n.rel5.mean());
 }
