@@ -36,7 +36,7 @@ struct Config {
   // --- Motion compensation (beyond the paper) ---
   // Deskew keypoints with the window's own velocity (needs per-point times), repaired
   // once the next scan's pose is known. On by default: it removes most of the error of
-  // fast motion on every simulated scene but the bumpiest (docs/measurements.md, measurements).
+  // fast motion on every simulated scene but the bumpiest (docs/measurements.md).
   bool deskew = true;
   // Estimate the newest scan's velocity from its own distortion, jointly with its pose
   // (scan_motion.hpp), instead of taking the previous sweeps' velocity. On by default with

@@ -13,7 +13,8 @@ namespace {
 // the robust floor's default; fully weak at a third of it (a corridor's axis: 0.015-0.04).
 constexpr double kWeakRatio = 0.1;
 
-// The weak direction of the newest matches' normals at the solved poses.
+// The weak direction of the newest matches' normals at the solved poses; none (ratio 1)
+// without planar matches, where no direction stands out.
 WeakDirection matched_weak_direction(const Window& w, const std::vector<PairFactor>& fs) {
   Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
   for (const PairFactor& f : fs) {
@@ -21,6 +22,7 @@ WeakDirection matched_weak_direction(const Window& w, const std::vector<PairFact
     if (w.slot(f.query_scan) < 0 || m < 0) continue;
     add_normal_scatter(f, *w.features[static_cast<size_t>(m)], w.poses[static_cast<size_t>(m)], scatter);
   }
+  if (scatter.trace() <= 0.0) return {};
   return weak_direction(scatter);
 }
 
