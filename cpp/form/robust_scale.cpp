@@ -30,13 +30,7 @@ WeakDirection Estimator::Impl::newest_weak_direction(const Window& w, const std:
                           config.robust_scale <= 0;
   const bool hold_rule = motion && config.scan_velocity_weak_ratio > 0.0;
   if (!floor_rule && !hold_rule) return {};
-  Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
-  for (const PairFactor& f : fs) {
-    const int q = w.slot(f.query_scan), m = w.slot(f.map_scan);
-    if (q < 0 || m < 0) continue;
-    add_normal_scatter(f, *w.features[static_cast<size_t>(m)], w.poses[static_cast<size_t>(m)], scatter);
-  }
-  return weak_direction(scatter);
+  return weak_direction(window_normal_scatter(w, fs));
 }
 
 // Config::scan_velocity_weak_ratio: ScanMotionPrior::translation_hold, the velocity

@@ -15,6 +15,16 @@ void add_normal_scatter(const PairFactor& f, const Features& map, const Pose& Xm
   scatter.noalias() += Xm.linear() * local * Xm.linear().transpose();
 }
 
+Eigen::Matrix3d window_normal_scatter(const Window& w, std::span<const PairFactor> fs) {
+  Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
+  for (const PairFactor& f : fs) {
+    const int m = w.slot(f.map_scan);
+    if (w.slot(f.query_scan) < 0 || m < 0) continue;
+    add_normal_scatter(f, *w.features[static_cast<size_t>(m)], w.poses[static_cast<size_t>(m)], scatter);
+  }
+  return scatter;
+}
+
 WeakDirection weak_direction(const Eigen::Matrix3d& scatter) {
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(scatter);
   const Eigen::Vector3d l = es.eigenvalues();  // ascending

@@ -9,10 +9,12 @@
 // time in the sweep, cannot tell the velocity along that direction from the pose, so it is
 // held at its prediction there (docs/measurements.md, deskew).
 #include <Eigen/Core>
+#include <span>
 
 #include "form/factors.hpp"
 #include "form/features.hpp"
 #include "form/lie.hpp"
+#include "form/smoother.hpp"
 
 namespace form {
 
@@ -20,6 +22,9 @@ namespace form {
 // world frame (map scan at pose Xm): per direction, the translation information of the
 // point-to-plane matches in units of sigma^-2.
 void add_normal_scatter(const PairFactor& f, const Features& map, const Pose& Xm, Eigen::Matrix3d& scatter);
+
+// The same summed over the factors of `fs` between scans of window `w`, at its poses.
+Eigen::Matrix3d window_normal_scatter(const Window& w, std::span<const PairFactor> fs);
 
 // The scatter's weak direction: `axis` the unit eigenvector of its smallest eigenvalue
 // (world frame); `ratio` smallest over middle eigenvalue, near 0 when a single direction

@@ -16,12 +16,7 @@ constexpr double kWeakRatio = 0.1;
 // The weak direction of the newest matches' normals at the solved poses; none (ratio 1)
 // without planar matches, where no direction stands out.
 WeakDirection matched_weak_direction(const Window& w, const std::vector<PairFactor>& fs) {
-  Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
-  for (const PairFactor& f : fs) {
-    const int m = w.slot(f.map_scan);
-    if (w.slot(f.query_scan) < 0 || m < 0) continue;
-    add_normal_scatter(f, *w.features[static_cast<size_t>(m)], w.poses[static_cast<size_t>(m)], scatter);
-  }
+  const Eigen::Matrix3d scatter = window_normal_scatter(w, fs);
   if (scatter.trace() <= 0.0) return {};
   return weak_direction(scatter);
 }
@@ -95,7 +90,8 @@ void Estimator::Impl::update_covariance(const DenseSystem& sys, const Window& w,
     return out;
   };
   const Eigen::MatrixXd H = select(sys.H);
-  const WeakDirection weak = matched_weak_direction(w, matches.factors);
+  // Used by the calibration and the drift only.
+  const WeakDirection weak = config.calibrated_covariance ? matched_weak_direction(w, matches.factors) : WeakDirection{};
   WindowCovariance conditional;
   if (!config.calibrated_covariance) {
     conditional = WindowCovariance(H, ids, config.covariance_scale);
@@ -170,7 +166,7 @@ void Estimator::Impl::update_covariance(const DenseSystem& sys, const Window& w,
       const PathPose p = s == 0 ? PathPose{w.poses[s]} : path_step(path[s - 1], w.poses[s]);
       x.path_distance = p.distance;
       x.path_turn = p.turn;
-      x.path_weak = config.drift_weak_sigma > 0.0 ? drift_weak(weak, w.poses[s]) : Eigen::Vector3d::Zero();
+      x.path_weak = drift_weak(weak, w.poses[s]);
     }
     path[s] = {w.poses[s], x.path_distance, x.path_turn, x.path_weak};
   }
